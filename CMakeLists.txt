@@ -1,0 +1,131 @@
+cmake_minimum_required(VERSION 3.25)
+# C as well as CXX: VTK 9.1's config needs MPI::MPI_C (BUILD-NOTES.md).
+project(patina VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+option(PATINA_BUILD_VIEWER "VTK viewer, renders and .vtp export" ON)
+option(PATINA_BUILD_TESTS "GoogleTest suites" ON)
+option(PATINA_BUILD_BENCH "benchmarks" ON)
+option(PATINA_SANITIZE "address + undefined sanitizers" OFF)
+if(PATINA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+find_package(OpenMesh REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(embree 3 REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+# OpenImageIO's CMake config references files Debian does not ship (BUILD-NOTES.md).
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# OpenSubdiv's CMake config references a static library Debian does not ship.
+find_library(OSD_CPU osdCPU REQUIRED)
+find_path(OSD_INCLUDE opensubdiv/far/topologyRefiner.h REQUIRED)
+add_library(patina_osd INTERFACE)
+target_link_libraries(patina_osd INTERFACE ${OSD_CPU})
+target_include_directories(patina_osd SYSTEM INTERFACE ${OSD_INCLUDE})
+
+set(PATINA_WARNINGS -Wall -Wextra -Wno-unused-parameter -Wno-deprecated-declarations)
+
+# --- framework: domain-agnostic runtime (no geometry, no VTK) ---------------------------
+file(GLOB PATINA_FRAMEWORK_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/framework/*.cpp)
+add_library(patina_framework STATIC ${PATINA_FRAMEWORK_SOURCES})
+target_include_directories(patina_framework PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_options(patina_framework PRIVATE ${PATINA_WARNINGS})
+target_link_libraries(patina_framework
+  PUBLIC nlohmann_json::nlohmann_json TBB::tbb
+  PRIVATE yaml-cpp PkgConfig::XXHASH)
+target_compile_definitions(patina_framework PRIVATE PATINA_VERSION="${PROJECT_VERSION}")
+
+# --- nodes: mesh types, geometry kernels, one file per node ------------------------------
+file(GLOB PATINA_NODES_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/nodes/*.cpp)
+add_library(patina_nodes STATIC ${PATINA_NODES_SOURCES})
+target_compile_options(patina_nodes PRIVATE ${PATINA_WARNINGS})
+target_compile_definitions(patina_nodes PUBLIC _USE_MATH_DEFINES)
+target_link_libraries(patina_nodes
+  PUBLIC patina_framework OpenMeshCore Eigen3::Eigen TBB::tbb
+  PRIVATE patina_osd PkgConfig::OIIO embree)
+
+# --- viewer: VTK lives here only ---------------------------------------------------------
+if(PATINA_BUILD_VIEWER)
+  find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel CommonColor FiltersCore
+    FiltersSources FiltersGeneral FiltersModeling RenderingCore RenderingOpenGL2
+    RenderingFreeType RenderingAnnotation InteractionStyle IOXML IOImage IOPLY)
+  file(GLOB PATINA_VIEWER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/viewer/*.cpp)
+  add_library(patina_viewer STATIC ${PATINA_VIEWER_SOURCES})
+  target_compile_options(patina_viewer PRIVATE ${PATINA_WARNINGS})
+  target_link_libraries(patina_viewer PUBLIC patina_nodes PRIVATE ${VTK_LIBRARIES})
+  target_compile_definitions(patina_viewer PUBLIC PATINA_HAVE_VIEWER=1)
+  vtk_module_autoinit(TARGETS patina_viewer MODULES ${VTK_LIBRARIES})
+endif()
+
+# --- the patina command ------------------------------------------------------------------
+file(GLOB PATINA_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp)
+add_executable(patina ${PATINA_APP_SOURCES})
+target_compile_options(patina PRIVATE ${PATINA_WARNINGS})
+target_link_libraries(patina PRIVATE patina_nodes CLI11::CLI11)
+if(PATINA_BUILD_VIEWER)
+  target_link_libraries(patina PRIVATE patina_viewer)
+endif()
+
+# --- tests: one executable per *_test.cpp ------------------------------------------------
+if(PATINA_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  file(GLOB PATINA_FIXTURE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fixtures/*.cpp)
+  add_library(patina_fixtures STATIC ${PATINA_FIXTURE_SOURCES} ${CMAKE_SOURCE_DIR}/tests/fixtures/empty.cpp)
+  target_link_libraries(patina_fixtures PUBLIC patina_nodes GTest::gtest)
+  target_compile_definitions(patina_fixtures PUBLIC
+    PATINA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    PATINA_BINARY="$<TARGET_FILE:patina>")
+  foreach(suite framework nodes graphs viewer)
+    file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${suite}/*_test.cpp)
+    foreach(src ${tests})
+      get_filename_component(name ${src} NAME_WE)
+      set(target ${suite}_${name})
+      add_executable(${target} ${src})
+      target_compile_options(${target} PRIVATE ${PATINA_WARNINGS})
+      target_link_libraries(${target} PRIVATE patina_fixtures GTest::gtest_main)
+      if(suite STREQUAL "viewer" OR suite STREQUAL "graphs")
+        if(PATINA_BUILD_VIEWER)
+          target_link_libraries(${target} PRIVATE patina_viewer ${VTK_LIBRARIES})
+        endif()
+      endif()
+      add_dependencies(${target} patina)
+      gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${suite}/"
+        PROPERTIES LABELS ${suite} DISCOVERY_TIMEOUT 60)
+    endforeach()
+  endforeach()
+endif()
+
+# --- benchmarks (not tests) --------------------------------------------------------------
+if(PATINA_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  file(GLOB PATINA_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*_bench.cpp)
+  if(benchmark_FOUND)
+    foreach(src ${PATINA_BENCH_SOURCES})
+      get_filename_component(name ${src} NAME_WE)
+      add_executable(${name} ${src})
+      target_link_libraries(${name} PRIVATE patina_nodes benchmark::benchmark)
+      target_compile_definitions(${name} PRIVATE PATINA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    endforeach()
+  endif()
+endif()

@@ -1,0 +1,70 @@
+#pragma once
+//! Runs a validated graph: keys first (cheap, from specs, params and file contents), then
+//! nodes in dependency order, independent ones concurrently (oneTBB). A failing node marks
+//! its dependents skipped; the run then throws GraphError naming the node.
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "framework/cache.h"
+#include "framework/graph.h"
+#include "framework/registry.h"
+
+namespace patina {
+
+enum class NodeStatus { Hit, Miss, Skipped, Failed, NotRun };
+const char* to_string(NodeStatus s);
+
+struct NodeRun {
+  std::string id, type;
+  std::uint32_t version = 0;
+  nlohmann::json params;
+  Hash128 key;
+  NodeStatus status = NodeStatus::NotRun;
+  double seconds = 0;  //!< compute time for a miss, load time for a hit
+  std::string error;
+};
+
+struct InputRun {
+  std::string name;
+  std::filesystem::path path;
+  Hash128 content;
+};
+
+struct RunReport {
+  std::vector<InputRun> inputs;
+  std::vector<NodeRun> nodes;  //!< topological order
+  double seconds = 0;
+  //! values of the nodes that were needed (targets and what they were loaded for)
+  std::map<std::string, NodeOutputs> values;
+  const NodeRun* node(const std::string& id) const;
+  bool ok() const;
+};
+
+struct ExecOptions {
+  int threads = 0;                   //!< 0 = all cores; never changes results
+  std::vector<std::string> targets;  //!< node ids whose outputs are wanted; empty = all
+  bool progress = true;              //!< per-node lines and bars on stderr
+  bool summary = true;               //!< the table at the end
+  bool throw_on_failure = true;
+};
+
+class Executor {
+ public:
+  Executor(const Registry& registry, const Cache& cache) : registry_(registry), cache_(cache) {}
+  RunReport run(const Graph& graph, const ExecOptions& options = {}) const;
+  //! The cache keys of every node (does not run anything; reads input files to hash them).
+  std::map<std::string, Hash128> keys(const Graph& graph) const;
+
+ private:
+  const Registry& registry_;
+  const Cache& cache_;
+};
+
+std::string summary_table(const RunReport& report);
+
+}  // namespace patina

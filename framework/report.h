@@ -1,0 +1,29 @@
+#pragma once
+//! Run reports: report.json (inputs with hashes, graph hash, program version, per-node
+//! params / cache status / seconds, metrics of every Metrics output), report.md and a
+//! self-contained report.html (no network; histograms as inline SVG; renders embedded
+//! when present in DIR/renders/).
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "framework/executor.h"
+
+namespace patina {
+
+extern const char* const kPatinaVersion;
+
+nlohmann::json report_json(const Graph& graph, const RunReport& run);
+//! Writes report.json, report.md, report.html into dir (created if needed).
+void write_reports(const std::filesystem::path& dir, const Graph& graph, const RunReport& run);
+std::string report_markdown(const nlohmann::json& report);
+std::string report_html(const nlohmann::json& report, const std::filesystem::path& dir);
+
+//! Writes every declared output of the graph into dir through the registry's exporters.
+void write_outputs(const std::filesystem::path& dir, const Graph& graph, const RunReport& run,
+                   const Registry& registry);
+//! Writes one value to a file, format by extension. \throw IoError naming the choices
+void export_value(const Value& value, const std::filesystem::path& file, const Registry& registry);
+
+}  // namespace patina

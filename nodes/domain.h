@@ -1,0 +1,47 @@
+#pragma once
+//! The base-domain types of the shape path (report section 3.4): the coarse polygon mesh
+//! M_B extracted from the partition P_S, and the all-quad mesh M_H0 after quadrangulation
+//! and one Catmull-Clark step. Resampling needs, for each coarse edge, its chain of input
+//! vertices, and for each M_H0 quad, where it sits in its coarse face.
+#include <array>
+#include <vector>
+
+#include "nodes/types.h"
+
+namespace patina {
+
+//! M_B. Coarse vertices are input vertices; coarse edges are chains of input edges along
+//! region boundaries; coarse faces are regions of P_S, oriented like the input.
+struct PolyMesh : TypedValue<PolyMesh> {
+  static constexpr const char* kTypeName = "PolyMesh";
+  std::vector<Vec3> points;             //!< #CV coarse vertex positions
+  std::vector<int> point_input_vertex;  //!< #CV input vertex id of each corner
+  std::vector<std::vector<int>> faces;  //!< #CF coarse vertex loops, input orientation
+  std::vector<int> face_region;         //!< #CF region of P_S for each coarse face
+  struct Edge {
+    int v0 = -1, v1 = -1;    //!< coarse vertex ids
+    std::vector<int> chain;  //!< input vertex ids from corner v0 to corner v1, inclusive
+    bool sharp = false;      //!< lies on a constraint curve (becomes a crease)
+    bool boundary = false;   //!< lies on the input's open boundary
+  };
+  std::vector<Edge> edges;                   //!< #CE
+  std::vector<std::vector<int>> face_edges;  //!< #CF: edge of side i (faces[f][i] -> faces[f][i+1])
+};
+
+//! M_H0: all quads. `face_coarse` says which coarse face of M_B each quad lies in.
+struct QuadMesh : TypedValue<QuadMesh> {
+  static constexpr const char* kTypeName = "QuadMesh";
+  std::vector<Vec3> points;                 //!< #V
+  std::vector<std::array<int, 4>> faces;    //!< #F, counter-clockwise seen from outside
+  std::vector<int> face_coarse;             //!< #F coarse face of M_B
+  std::vector<double> shape_numbers;        //!< #F, 1 = square (DESIGN.md section 4)
+  std::vector<int> valences;                //!< #V
+  std::vector<std::array<int, 2>> creases;  //!< sharp edges (vertex id pairs, a < b)
+};
+
+//! Shape number of the quad (p0, p1, p2, p3): mean of the four corner condition numbers
+//! K = (|p_j - p_i|^2 + |p_j+2 - p_i|^2) / (2 A), divided by 2, so a square scores 1.
+//! Returns +inf for a degenerate corner.
+double quad_shape_number(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3);
+
+}  // namespace patina
