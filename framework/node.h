@@ -33,6 +33,8 @@ class Context {
   virtual void log(const std::string& message) = 0;
   //! true once the run was cancelled; long loops may poll it and throw
   virtual bool cancelled() const { return false; }
+  //! the run's output folder (`--out`), for side-effect nodes such as save-mesh
+  virtual std::filesystem::path output_dir() const { return {}; }
 };
 
 //! A context that does nothing, for calling node functions from tests and benchmarks.
@@ -82,6 +84,8 @@ struct NodeSpec {
   std::vector<PortSpec> outputs;
   std::vector<ParamSpec> params;
   NodeFn run;
+  //! writes files (save-mesh): never cached, runs whenever its inputs are available
+  bool side_effect = false;
 
   const PortSpec* input(const std::string& name) const;
   const PortSpec* output(const std::string& name) const;
