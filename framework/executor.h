@@ -51,6 +51,7 @@ struct ExecOptions {
   bool progress = true;              //!< per-node lines and bars on stderr
   bool summary = true;               //!< the table at the end
   bool throw_on_failure = true;
+  std::filesystem::path out_dir;     //!< handed to side-effect nodes (Context::output_dir)
 };
 
 class Executor {

@@ -1,6 +1,8 @@
 #pragma once
 //! The explicit registry of value types, exporters and node specs. Registration is one line
 //! per node in nodes/register.cpp (static registrars get dropped from static libraries).
+#include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -19,6 +21,20 @@ class Registry {
   void add_exporter(const std::string& type, const std::string& ext, std::string doc,
                     Exporter fn);
 
+  //! For values without geometry of their own; see ContextExporter. Used when no plain
+  //! exporter exists for (type, ext).
+  void add_context_exporter(const std::string& type, const std::string& ext, std::string doc,
+                            ContextExporter fn);
+  const ContextExporter* context_exporter(const std::string& type, const std::string& ext) const;
+
+  //! Files that a file of this extension depends on (an OBJ's .mtl and textures): their
+  //! contents join the input's content hash, so editing a texture invalidates the cache.
+  using SidecarResolver = std::function<std::vector<std::filesystem::path>(const std::filesystem::path&)>;
+  void add_sidecar_resolver(const std::string& ext, SidecarResolver fn);
+  std::vector<std::filesystem::path> sidecars(const std::filesystem::path& file) const;
+  //! content hash of an input file plus its sidecars
+  Hash128 hash_input_file(const std::filesystem::path& file) const;
+
   const ValueType* type(const std::string& name) const;
   const NodeSpec* node(const std::string& type) const;
   const Exporter* exporter(const std::string& type, const std::string& ext) const;
@@ -36,11 +52,17 @@ class Registry {
  private:
   std::map<std::string, ValueType> types_;
   std::map<std::string, NodeSpec> nodes_;
+  std::map<std::string, SidecarResolver> sidecars_;
   struct ExporterEntry {
     std::string doc;
     Exporter fn;
   };
   std::map<std::string, std::map<std::string, ExporterEntry>> exporters_;
+  struct ContextExporterEntry {
+    std::string doc;
+    ContextExporter fn;
+  };
+  std::map<std::string, std::map<std::string, ContextExporterEntry>> context_exporters_;
 };
 
 //! Edit distance, for suggestions.

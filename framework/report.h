@@ -25,5 +25,10 @@ void write_outputs(const std::filesystem::path& dir, const Graph& graph, const R
                    const Registry& registry);
 //! Writes one value to a file, format by extension. \throw IoError naming the choices
 void export_value(const Value& value, const std::filesystem::path& file, const Registry& registry);
+//! Same, for values that need their producer's inputs (see ContextExporter).
+void export_value_with_context(const Value& value, const NodeInputs& producer_inputs,
+                               const std::filesystem::path& file, const Registry& registry);
+//! The loaded input values of a node of a finished run (those the run kept).
+NodeInputs producer_inputs(const Graph& graph, const RunReport& run, const std::string& node_id);
 
 }  // namespace patina

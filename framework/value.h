@@ -36,6 +36,12 @@ struct ValueType {
 //! Writes a value to a file; the format is chosen by extension (".ply", ".vtp", ...).
 using Exporter = std::function<void(const Value&, const std::filesystem::path&)>;
 
+class NodeInputs;
+//! An exporter that also needs the inputs of the node that produced the value (a Partition
+//! is written as a PLY of the mesh it labels: the producer's TriMesh input supplies it).
+using ContextExporter =
+    std::function<void(const Value&, const NodeInputs& producer_inputs, const std::filesystem::path&)>;
+
 //! Checked downcast; throws GraphError naming both types on mismatch.
 template <class T>
 const T& value_as(const Value& v) {

@@ -1,0 +1,36 @@
+#pragma once
+// Shared pieces of the `patina` subcommands.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "framework/cache.h"
+#include "framework/executor.h"
+#include "framework/graph.h"
+#include "framework/registry.h"
+
+namespace patina::app {
+
+struct CommonOptions {
+  std::string graph;
+  std::vector<std::string> inputs, sets;
+  std::string cache_dir;
+  bool no_cache = false;
+  int threads = 0;
+  bool quiet = false;
+};
+
+void add_common(CLI::App* cmd, CommonOptions& o);
+std::filesystem::path cache_dir_for(const CommonOptions& o);
+Graph load(const CommonOptions& o, const Registry& r);
+ExecOptions exec_options(const CommonOptions& o);
+
+//! "id.port" or "id" (single output) -> (id, port). \throw ConfigError
+std::pair<std::string, std::string> resolve_node_port(const Graph& g, const Registry& r, const std::string& spec);
+
+//! Registers the viewer subcommands (view, render) when the viewer is built.
+void add_viewer_commands(CLI::App& app, const Registry& registry);
+
+}  // namespace patina::app

@@ -1,0 +1,264 @@
+// The `patina` command: run graphs, list nodes, export intermediates, manage the cache.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "app/cli.h"
+#include "framework/errors.h"
+#include "framework/report.h"
+#include "framework/sweep.h"
+#include "nodes/register.h"
+
+namespace fs = std::filesystem;
+
+namespace patina::app {
+
+void add_common(CLI::App* cmd, CommonOptions& o) {
+  cmd->add_option("graph", o.graph, "graph file (YAML)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--input", o.inputs, "override a graph input: NAME=PATH (repeatable)");
+  cmd->add_option("--set", o.sets, "override a parameter: NODE.PARAM=VALUE (repeatable)");
+  cmd->add_option("--cache-dir", o.cache_dir, "cache folder (default: .patina-cache next to the graph)");
+  cmd->add_flag("--no-cache", o.no_cache, "neither read nor write the cache");
+  cmd->add_option("--threads", o.threads, "worker threads, 0 = all cores (results do not depend on it)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("-q,--quiet", o.quiet, "no per-node progress on stderr");
+}
+
+fs::path cache_dir_for(const CommonOptions& o) {
+  if (o.no_cache) return {};
+  if (!o.cache_dir.empty()) return fs::absolute(o.cache_dir);
+  return fs::absolute(o.graph).parent_path() / ".patina-cache";
+}
+
+Graph load(const CommonOptions& o, const Registry& r) {
+  GraphOverrides ov{o.inputs, o.sets};
+  return load_graph(o.graph, r, ov);
+}
+
+ExecOptions exec_options(const CommonOptions& o) {
+  ExecOptions e;
+  e.threads = o.threads;
+  e.progress = !o.quiet;
+  e.summary = !o.quiet;
+  return e;
+}
+
+std::pair<std::string, std::string> resolve_node_port(const Graph& g, const Registry& r, const std::string& spec) {
+  auto dot = spec.find('.');
+  std::string id = spec.substr(0, dot), port = dot == std::string::npos ? "" : spec.substr(dot + 1);
+  const NodeDecl* d = g.node(id);
+  if (!d) {
+    std::vector<std::string> ids;
+    for (const auto& n : g.nodes) ids.push_back(n.id);
+    std::string list;
+    for (const auto& x : ids) list += (list.empty() ? "" : ", ") + x;
+    throw ConfigError("--node " + spec + ": no node '" + id + "' in " + g.file.filename().string() + " (nodes: " + list + ")");
+  }
+  const NodeSpec* ns = r.node(d->type);
+  if (port.empty()) {
+    if (ns->outputs.size() != 1) {
+      std::string list;
+      for (const auto& p : ns->outputs) list += (list.empty() ? "" : ", ") + p.name;
+      throw ConfigError("--node " + spec + ": node '" + id + "' has several outputs; write " + id + ".PORT (" + list + ")");
+    }
+    port = ns->outputs[0].name;
+  } else if (!ns->output(port)) {
+    std::string list;
+    for (const auto& p : ns->outputs) list += (list.empty() ? "" : ", ") + p.name;
+    throw ConfigError("--node " + spec + ": node '" + id + "' (" + d->type + ") has no output '" + port +
+                      "' (outputs: " + list + ")");
+  }
+  return {id, port};
+}
+
+#ifndef PATINA_HAVE_VIEWER
+void add_viewer_commands(CLI::App&, const Registry&) {}
+#endif
+
+}  // namespace patina::app
+
+using namespace patina;
+using namespace patina::app;
+
+int main(int argc, char** argv) {
+  Registry registry;
+  try {
+    register_all(registry);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "internal error while registering nodes: %s\n", e.what());
+    return 3;
+  }
+  CLI::App app{"Patina: digital restoration of 3D-scanned cultural-heritage objects"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("patina ") + kPatinaVersion);
+
+  // run
+  CommonOptions run_o;
+  std::string out_dir;
+  auto* run = app.add_subcommand("run", "run a graph (or its sweep), write reports and outputs");
+  add_common(run, run_o);
+  run->add_option("--out", out_dir, "output folder (default: out/<graph name> in the current folder)");
+
+  // nodes
+  std::string node_type;
+  bool nodes_json = false, nodes_md = false;
+  auto* nodes = app.add_subcommand("nodes", "print the node catalogue");
+  nodes->add_option("type", node_type, "one node type");
+  nodes->add_flag("--json", nodes_json, "as JSON");
+  nodes->add_flag("--markdown", nodes_md, "as Markdown (the README's catalogue)");
+
+  // export
+  CommonOptions exp_o;
+  std::string exp_node, exp_file;
+  auto* exp = app.add_subcommand("export", "write one intermediate to a file (format by extension)");
+  add_common(exp, exp_o);
+  exp->add_option("--node", exp_node, "ID.PORT, or ID for a node with one output")->required();
+  exp->add_option("file", exp_file, "output file")->required();
+
+  // graph dot
+  auto* graph = app.add_subcommand("graph", "inspect a graph");
+  graph->require_subcommand(1);
+  CommonOptions dot_o;
+  auto* dot = graph->add_subcommand("dot", "print the graph in Graphviz DOT");
+  add_common(dot, dot_o);
+  CommonOptions keys_o;
+  auto* keysc = graph->add_subcommand("keys", "print every node's cache key");
+  add_common(keysc, keys_o);
+
+  // cache
+  auto* cache = app.add_subcommand("cache", "inspect or clean a cache folder");
+  cache->require_subcommand(1);
+  std::string cache_dir = ".patina-cache";
+  std::string max_size = "2G";
+  for (auto* c : {cache->add_subcommand("ls", "list entries"), cache->add_subcommand("size", "total size"),
+                  cache->add_subcommand("clear", "remove every entry"),
+                  cache->add_subcommand("gc", "remove stale temporaries and least recently used entries")}) {
+    c->add_option("--cache-dir", cache_dir, "cache folder (default: ./.patina-cache)");
+    if (c->get_name() == "gc") c->add_option("--max-size", max_size, "keep at most this much (e.g. 500M, 2G)");
+  }
+
+  add_viewer_commands(app, registry);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    if (*run) {
+      Graph g = load(run_o, registry);
+      Cache c(cache_dir_for(run_o));
+      fs::path out = out_dir.empty() ? fs::absolute("out") / g.file.stem() : fs::absolute(out_dir);
+      auto eo = exec_options(run_o);
+      eo.out_dir = out;
+      if (g.sweep) {
+        auto res = run_sweep(g, registry, c, eo, out);
+        std::printf("%s", sweep_markdown(res).c_str());
+        std::printf("sweep table: %s (also .csv, .json)\n", (out / "sweep.md").string().c_str());
+        for (const auto& row : res.rows)
+          if (!row["ok"].get<bool>()) return 1;
+        return 0;
+      }
+      eo.throw_on_failure = false;
+      Executor ex(registry, c);
+      // Values of declared outputs are needed; everything else only as far as needed.
+      RunReport rep = ex.run(g, eo);
+      write_reports(out, g, rep);
+      bool failed = false;
+      for (const auto& n : rep.nodes)
+        if (n.status == NodeStatus::Failed) {
+          std::fprintf(stderr, "error: node '%s' (%s) failed: %s\n", n.id.c_str(), n.type.c_str(), n.error.c_str());
+          failed = true;
+        }
+      if (!failed && !g.outputs.empty()) {
+        // A hit whose value was not loaded: load what the outputs need.
+        std::vector<std::string> targets;
+        for (const auto& o : g.outputs) {
+          targets.push_back(o.source.node);
+          for (const auto& [p, w] : g.node(o.source.node)->in)
+            if (!w.from_input) targets.push_back(w.node);
+        }
+        auto eo2 = eo;
+        eo2.targets = targets;
+        eo2.progress = false;
+        eo2.summary = false;
+        RunReport vals = ex.run(g, eo2);
+        write_outputs(out, g, vals, registry);
+      }
+      std::printf("report: %s\n", (out / "report.html").string().c_str());
+      std::printf("        %s\n", (out / "report.json").string().c_str());
+      return failed ? 1 : 0;
+    }
+    if (*nodes) {
+      if (nodes_json) std::printf("%s\n", registry.catalogue_json().dump(2).c_str());
+      else if (nodes_md) std::printf("%s", registry.catalogue_markdown().c_str());
+      else std::printf("%s", registry.catalogue_text(node_type).c_str());
+      return 0;
+    }
+    if (*exp) {
+      Graph g = load(exp_o, registry);
+      auto [id, port] = resolve_node_port(g, registry, exp_node);
+      Cache c(cache_dir_for(exp_o));
+      Executor ex(registry, c);
+      auto eo = exec_options(exp_o);
+      eo.summary = false;
+      eo.targets = {id};
+      for (const auto& [p, w] : g.node(id)->in)
+        if (!w.from_input) eo.targets.push_back(w.node);
+      RunReport rep = ex.run(g, eo);
+      export_value_with_context(*rep.values.at(id).at(port), producer_inputs(g, rep, id), exp_file, registry);
+      std::printf("wrote %s\n", exp_file.c_str());
+      return 0;
+    }
+    if (*dot) {
+      std::printf("%s", load(dot_o, registry).to_dot().c_str());
+      return 0;
+    }
+    if (*keysc) {
+      Graph g = load(keys_o, registry);
+      Cache c(cache_dir_for(keys_o));
+      for (const auto& [id, k] : Executor(registry, c).keys(g)) std::printf("%s %s\n", k.hex().c_str(), id.c_str());
+      return 0;
+    }
+    if (*cache) {
+      Cache c(fs::absolute(cache_dir));
+      auto* sub = cache->get_subcommands().front();
+      const std::string name = sub->get_name();
+      if (name == "ls") {
+        for (const auto& e : c.list())
+          std::printf("%s  %-16s %-16s %10llu bytes\n", e.key.hex().c_str(), e.node_type.c_str(), e.node_id.c_str(),
+                      static_cast<unsigned long long>(e.bytes));
+      } else if (name == "size") {
+        std::printf("%llu bytes in %zu entries (%s)\n", static_cast<unsigned long long>(c.size_bytes()), c.list().size(),
+                    c.dir().string().c_str());
+      } else if (name == "clear") {
+        c.clear();
+        std::printf("cleared %s\n", c.dir().string().c_str());
+      } else if (name == "gc") {
+        double mult = 1;
+        std::string num = max_size;
+        char unit = num.empty() ? 0 : char(std::toupper(num.back()));
+        if (unit == 'K' || unit == 'M' || unit == 'G') {
+          mult = unit == 'K' ? 1e3 : unit == 'M' ? 1e6 : 1e9;
+          num.pop_back();
+        }
+        double v;
+        try {
+          v = std::stod(num);
+        } catch (...) {
+          throw ConfigError("--max-size " + max_size + ": expected a size like 500M or 2G");
+        }
+        std::printf("removed %zu files\n", c.gc(static_cast<std::uint64_t>(v * mult)));
+      }
+      return 0;
+    }
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

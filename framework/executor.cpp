@@ -1,0 +1,348 @@
+#include "framework/executor.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <iomanip>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include "framework/errors.h"
+
+namespace patina {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+const char* to_string(NodeStatus s) {
+  switch (s) {
+    case NodeStatus::Hit: return "hit";
+    case NodeStatus::Miss: return "miss";
+    case NodeStatus::Skipped: return "skipped";
+    case NodeStatus::Failed: return "failed";
+    case NodeStatus::NotRun: return "not run";
+  }
+  return "?";
+}
+
+const NodeRun* RunReport::node(const std::string& id) const {
+  for (const auto& n : nodes)
+    if (n.id == id) return &n;
+  return nullptr;
+}
+bool RunReport::ok() const {
+  for (const auto& n : nodes)
+    if (n.status == NodeStatus::Failed || n.status == NodeStatus::Skipped) return false;
+  return true;
+}
+
+namespace {
+
+std::mutex g_stderr_mutex;
+bool stderr_is_tty() {
+  static const bool tty = ::isatty(2);
+  return tty;
+}
+
+class RunContext : public Context {
+ public:
+  RunContext(std::string id, bool show, fs::path out) : id_(std::move(id)), show_(show), out_(std::move(out)) {}
+  const std::string& node_id() const override { return id_; }
+  void progress(double f) override {
+    if (!show_) return;
+    auto now = Clock::now();
+    if (now - start_ < std::chrono::milliseconds(700)) return;  // short loops draw nothing
+    if (now - last_ < std::chrono::milliseconds(stderr_is_tty() ? 100 : 5000) && f < 1.0) return;
+    last_ = now;
+    std::lock_guard lock(g_stderr_mutex);
+    int pct = int(std::clamp(f, 0.0, 1.0) * 100 + 0.5);
+    if (stderr_is_tty()) {
+      int bar = pct / 4;
+      std::fprintf(stderr, "\r  %-16s [%-25s] %3d%%", id_.c_str(), std::string(bar, '#').c_str(), pct);
+      if (f >= 1.0) std::fputc('\n', stderr);
+      drew_ = f < 1.0;
+    } else {
+      std::fprintf(stderr, "  %s: %d%%\n", id_.c_str(), pct);
+    }
+  }
+  void log(const std::string& m) override {
+    if (!show_) return;
+    std::lock_guard lock(g_stderr_mutex);
+    std::fprintf(stderr, "%s  %s: %s\n", drew_ ? "\n" : "", id_.c_str(), m.c_str());
+    drew_ = false;
+  }
+  fs::path output_dir() const override { return out_; }
+  bool drew() const { return drew_; }
+
+ private:
+  std::string id_;
+  bool show_;
+  fs::path out_;
+  Clock::time_point start_ = Clock::now(), last_{};
+  bool drew_ = false;
+};
+
+struct State {
+  const NodeDecl* decl = nullptr;
+  const NodeSpec* spec = nullptr;
+  NodeRun run;
+  bool needed = false;      // on the way to a target
+  bool need_value = false;  // some consumer or the caller wants its outputs
+  bool processed = false;
+  std::optional<NodeOutputs> value;
+  std::mutex m;
+  std::vector<std::string> users;
+};
+
+}  // namespace
+
+std::map<std::string, Hash128> Executor::keys(const Graph& graph) const {
+  std::map<std::string, Hash128> file_keys, out;
+  for (const auto& in : graph.inputs) file_keys[in.name] = registry_.hash_input_file(in.path);
+  for (const auto& id : graph.topological_order()) {
+    const NodeDecl* d = graph.node(id);
+    const NodeSpec* spec = registry_.node(d->type);
+    Hasher h;
+    h.str("patina-node-key-v1").str(d->type).u64(spec->version);
+    d->params.hash_into(h, spec->params);
+    for (const auto& port : spec->inputs) {
+      auto it = d->in.find(port.name);
+      h.str(port.name);
+      if (it == d->in.end()) {
+        h.str("-");
+      } else if (it->second.from_input) {
+        h.str("file").hash(file_keys.at(it->second.node));
+      } else {
+        h.str("node").hash(out.at(it->second.node)).str(it->second.port);
+      }
+    }
+    out[id] = h.digest();
+  }
+  return out;
+}
+
+RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
+  auto t0 = Clock::now();
+  std::optional<tbb::global_control> limit;
+  if (opt.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(opt.threads));
+
+  RunReport report;
+  for (const auto& in : graph.inputs) report.inputs.push_back(InputRun{in.name, in.path, registry_.hash_input_file(in.path)});
+  auto keys = this->keys(graph);
+  auto order = graph.topological_order();
+
+  std::map<std::string, State> st;
+  for (const auto& id : order) {
+    auto& s = st[id];
+    s.decl = graph.node(id);
+    s.spec = registry_.node(s.decl->type);
+    s.run.id = id;
+    s.run.type = s.decl->type;
+    s.run.version = s.spec->version;
+    s.run.params = s.decl->params.to_json();
+    s.run.key = keys.at(id);
+  }
+  for (const auto& id : order)
+    for (const auto& [p, w] : st[id].decl->in)
+      if (!w.from_input) st[w.node].users.push_back(id);
+
+  std::set<std::string> targets(opt.targets.begin(), opt.targets.end());
+  for (const auto& t : targets)
+    if (!st.count(t)) throw GraphError("no node '" + t + "' in the graph");
+  std::set<std::string> needed;
+  if (targets.empty()) needed.insert(order.begin(), order.end());
+  else
+    for (const auto& t : targets)
+      for (const auto& a : graph.ancestors_of(t)) needed.insert(a);
+  for (const auto& id : order) {
+    auto& s = st[id];
+    s.needed = needed.count(id) > 0;
+    if (!s.needed) continue;
+    bool hit = !s.spec->side_effect && cache_.contains(s.run.key);
+    s.run.status = hit ? NodeStatus::Hit : NodeStatus::Miss;
+  }
+  // A value is needed by the caller's targets, by the reports (Metrics), and by consumers
+  // that will compute.
+  for (auto it = order.rbegin(); it != order.rend(); ++it) {
+    auto& s = st[*it];
+    if (!s.needed) continue;
+    if (targets.count(*it)) s.need_value = true;
+    for (const auto& o : s.spec->outputs)
+      if (o.type == "Metrics") s.need_value = true;
+    for (const auto& u : s.users)
+      if (st[u].needed && st[u].run.status == NodeStatus::Miss) s.need_value = true;
+  }
+  const std::size_t total = needed.size();
+  std::atomic<std::size_t> finished{0};
+
+  auto say = [&](const State& s) {
+    if (!opt.progress) return;
+    std::lock_guard lock(g_stderr_mutex);
+    std::fprintf(stderr, "[%zu/%zu] %-16s %-16s %-7s %8.3f s%s%s\n", ++finished, total, s.run.id.c_str(),
+                 s.run.type.c_str(), to_string(s.run.status), s.run.seconds, s.run.error.empty() ? "" : "  ",
+                 s.run.error.c_str());
+  };
+
+  // Makes st[id].value available: loads it from the cache, or computes it (after making its
+  // inputs available). Called only for processed nodes' upstreams or from process().
+  std::function<void(const std::string&)> ensure = [&](const std::string& id) {
+    auto& s = st[id];
+    std::lock_guard lock(s.m);
+    if (s.value || s.run.status == NodeStatus::Failed || s.run.status == NodeStatus::Skipped) return;
+    auto ts = Clock::now();
+    if (s.run.status == NodeStatus::Hit) {
+      std::string warning;
+      if (auto v = cache_.load(s.run.key, registry_, &warning)) {
+        s.value = std::move(*v);
+        s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
+        return;
+      }
+      if (!warning.empty() && opt.progress) {
+        std::lock_guard l2(g_stderr_mutex);
+        std::fprintf(stderr, "warning: node '%s': %s\n", id.c_str(), warning.c_str());
+      }
+      s.run.status = NodeStatus::Miss;
+    }
+    std::map<std::string, ValuePtr> inputs;
+    for (const auto& [port, w] : s.decl->in) {
+      if (w.from_input) {
+        auto f = std::make_shared<FileValue>();
+        f->path = graph.input(w.node)->path;
+        for (const auto& in : report.inputs)
+          if (in.name == w.node) f->content = in.content;
+        inputs[port] = f;
+        continue;
+      }
+      ensure(w.node);
+      auto& u = st[w.node];
+      if (!u.value) {
+        s.run.status = NodeStatus::Skipped;
+        s.run.error = "upstream node '" + w.node + "' " + to_string(u.run.status);
+        return;
+      }
+      inputs[port] = u.value->at(w.port);
+    }
+    RunContext ctx(id, opt.progress, opt.out_dir);
+    ts = Clock::now();
+    try {
+      NodeOutputs out = s.spec->run(NodeInputs(std::move(inputs)), s.decl->params, ctx);
+      for (const auto& o : s.spec->outputs)
+        if (!out.count(o.name) || !out.at(o.name))
+          throw GraphError("internal: node type '" + s.run.type + "' produced no value for output '" + o.name + "'");
+      s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
+      if (!s.spec->side_effect) cache_.store(s.run.key, s.run.type, id, out, registry_);
+      s.value = std::move(out);
+    } catch (const std::exception& e) {
+      s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
+      s.run.status = NodeStatus::Failed;
+      s.run.error = e.what();
+    }
+  };
+
+  // Node-level scheduler: a few std::threads take ready nodes (all upstreams processed);
+  // kernels inside use TBB. Results never depend on this order.
+  std::mutex qm;
+  std::condition_variable cv;
+  std::deque<std::string> ready;
+  std::map<std::string, int> waiting;
+  std::size_t remaining = 0;
+  for (const auto& id : order) {
+    if (!st[id].needed) continue;
+    ++remaining;
+    int n = 0;
+    for (const auto& [p, w] : st[id].decl->in)
+      if (!w.from_input) ++n;
+    waiting[id] = n;
+    if (n == 0) ready.push_back(id);
+  }
+  auto process = [&](const std::string& id) {
+    auto& s = st[id];
+    bool upstream_bad = false;
+    std::string why;
+    for (const auto& [p, w] : s.decl->in) {
+      if (w.from_input) continue;
+      auto status = st[w.node].run.status;
+      if (status == NodeStatus::Failed || status == NodeStatus::Skipped) {
+        upstream_bad = true;
+        why = "upstream node '" + w.node + "' " + to_string(status);
+      }
+    }
+    if (upstream_bad) {
+      s.run.status = NodeStatus::Skipped;
+      s.run.error = why;
+    } else if (s.run.status == NodeStatus::Miss || s.need_value) {
+      ensure(id);
+    }
+    say(s);
+  };
+  int workers = int(std::max<std::size_t>(1, std::min<std::size_t>(remaining, opt.threads > 0 ? opt.threads : tbb::info::default_concurrency())));
+  std::vector<std::thread> pool;
+  for (int w = 0; w < workers; ++w)
+    pool.emplace_back([&] {
+      for (;;) {
+        std::string id;
+        {
+          std::unique_lock lock(qm);
+          cv.wait(lock, [&] { return !ready.empty() || remaining == 0; });
+          if (remaining == 0) return;
+          id = ready.front();
+          ready.pop_front();
+        }
+        process(id);
+        {
+          std::lock_guard lock(qm);
+          st[id].processed = true;
+          --remaining;
+          for (const auto& u : st[id].users)
+            if (st[u].needed && --waiting[u] == 0) ready.push_back(u);
+        }
+        cv.notify_all();
+      }
+    });
+  for (auto& t : pool) t.join();
+
+  for (const auto& id : order) {
+    auto& s = st[id];
+    if (!s.needed) continue;
+    report.nodes.push_back(s.run);
+    if (s.value) report.values[id] = *s.value;
+  }
+  report.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (opt.summary) {
+    std::lock_guard lock(g_stderr_mutex);
+    std::fputs(summary_table(report).c_str(), stderr);
+  }
+  if (opt.throw_on_failure) {
+    for (const auto& n : report.nodes)
+      if (n.status == NodeStatus::Failed)
+        throw GraphError("node '" + n.id + "' (" + n.type + ") failed: " + n.error);
+  }
+  return report;
+}
+
+std::string summary_table(const RunReport& r) {
+  std::ostringstream s;
+  s << "\n" << std::left << std::setw(18) << "node" << std::setw(18) << "type" << std::setw(9) << "cache"
+    << std::right << std::setw(10) << "seconds" << "\n";
+  int hits = 0, misses = 0;
+  for (const auto& n : r.nodes) {
+    s << std::left << std::setw(18) << n.id << std::setw(18) << n.type << std::setw(9) << to_string(n.status)
+      << std::right << std::setw(10) << std::fixed << std::setprecision(3) << n.seconds << "\n";
+    hits += n.status == NodeStatus::Hit;
+    misses += n.status == NodeStatus::Miss;
+  }
+  s << "total " << std::fixed << std::setprecision(3) << r.seconds << " s, " << hits << " hit, " << misses
+    << " miss\n";
+  return s.str();
+}
+
+}  // namespace patina

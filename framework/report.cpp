@@ -1,0 +1,278 @@
+#include "framework/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "framework/errors.h"
+
+namespace patina {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+#ifndef PATINA_VERSION
+#define PATINA_VERSION "dev"
+#endif
+const char* const kPatinaVersion = PATINA_VERSION;
+
+json report_json(const Graph& graph, const RunReport& run) {
+  json j;
+  j["patina_version"] = kPatinaVersion;
+  j["graph"] = {{"file", graph.file.filename().string()}, {"hash", graph.file_hash.hex()}};
+  j["inputs"] = json::array();
+  for (const auto& in : run.inputs)
+    j["inputs"].push_back({{"name", in.name}, {"path", in.path.string()}, {"hash", in.content.hex()}});
+  j["nodes"] = json::array();
+  for (const auto& n : run.nodes) {
+    json nj{{"id", n.id},
+            {"type", n.type},
+            {"version", n.version},
+            {"params", n.params},
+            {"key", n.key.hex()},
+            {"cache", to_string(n.status)},
+            {"seconds", n.seconds}};
+    if (!n.error.empty()) nj["error"] = n.error;
+    j["nodes"].push_back(nj);
+  }
+  j["seconds"] = run.seconds;
+  j["metrics"] = json::object();
+  for (const auto& [id, outs] : run.values)
+    for (const auto& [port, v] : outs)
+      if (v && v->type_name() == Metrics::kTypeName) {
+        const auto& m = value_as<Metrics>(*v).data;
+        if (outs.size() == 1) j["metrics"][id] = m;
+        else j["metrics"][id + "." + port] = m;
+      }
+  return j;
+}
+
+namespace {
+
+bool is_histogram(const json& v) {
+  return v.is_object() && v.contains("bins") && v.contains("counts") && v["bins"].is_array() &&
+         v["counts"].is_array() && v["bins"].size() == v["counts"].size();
+}
+
+std::string fmt_num(const json& v) {
+  if (v.is_number_float()) {
+    std::ostringstream s;
+    double d = v.get<double>();
+    if (d != 0 && (std::fabs(d) < 1e-3 || std::fabs(d) >= 1e6)) s << std::scientific << std::setprecision(4) << d;
+    else s << std::setprecision(6) << d;
+    return s.str();
+  }
+  if (v.is_string()) return v.get<std::string>();
+  return v.dump();
+}
+
+// Flattens scalars to "a.b.c" rows; collects histograms separately.
+void flatten(const json& v, const std::string& prefix, std::vector<std::pair<std::string, std::string>>& rows,
+             std::vector<std::pair<std::string, json>>& hists) {
+  if (is_histogram(v)) {
+    hists.emplace_back(prefix, v);
+    return;
+  }
+  if (v.is_object()) {
+    for (const auto& [k, x] : v.items()) flatten(x, prefix.empty() ? k : prefix + "." + k, rows, hists);
+    return;
+  }
+  if (v.is_array()) {
+    if (v.size() <= 12) rows.emplace_back(prefix, v.dump());
+    else rows.emplace_back(prefix, "[" + std::to_string(v.size()) + " values]");
+    return;
+  }
+  rows.emplace_back(prefix, fmt_num(v));
+}
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+std::string svg_histogram(const std::string& title, const json& h) {
+  const auto& bins = h["bins"];
+  const auto& counts = h["counts"];
+  double maxc = 1;
+  for (const auto& c : counts) maxc = std::max(maxc, c.get<double>());
+  const int n = int(bins.size()), bw = 44, H = 160, W = std::max(200, n * bw + 40);
+  std::ostringstream s;
+  s << "<figure class=\"hist\"><figcaption>" << html_escape(title) << "</figcaption><svg role=\"img\" width=\"" << W
+    << "\" height=\"" << H + 50 << "\" viewBox=\"0 0 " << W << " " << H + 50 << "\">";
+  for (int i = 0; i < n; ++i) {
+    double c = counts[i].get<double>();
+    int bh = int(std::round(c / maxc * H));
+    int x = 30 + i * bw;
+    s << "<rect class=\"bar\" x=\"" << x << "\" y=\"" << H - bh + 10 << "\" width=\"" << bw - 6 << "\" height=\"" << bh
+      << "\"><title>" << html_escape(fmt_num(bins[i])) << ": " << fmt_num(counts[i]) << "</title></rect>";
+    s << "<text x=\"" << x + (bw - 6) / 2 << "\" y=\"" << H - bh + 5 << "\" text-anchor=\"middle\" font-size=\"10\">"
+      << fmt_num(counts[i]) << "</text>";
+    s << "<text x=\"" << x + (bw - 6) / 2 << "\" y=\"" << H + 25 << "\" text-anchor=\"middle\" font-size=\"10\">"
+      << html_escape(fmt_num(bins[i])) << "</text>";
+  }
+  s << "<line x1=\"28\" y1=\"" << H + 10 << "\" x2=\"" << W - 5 << "\" y2=\"" << H + 10 << "\" stroke=\"#333\"/>";
+  s << "</svg></figure>\n";
+  return s.str();
+}
+
+}  // namespace
+
+std::string report_markdown(const json& r) {
+  std::ostringstream s;
+  s << "# Patina run report\n\n";
+  s << "- graph: `" << r["graph"]["file"].get<std::string>() << "` (hash `" << r["graph"]["hash"].get<std::string>()
+    << "`)\n- Patina " << r["patina_version"].get<std::string>() << ", total " << fmt_num(r["seconds"]) << " s\n\n";
+  s << "## Inputs\n\n| name | file | content hash |\n|---|---|---|\n";
+  for (const auto& in : r["inputs"])
+    s << "| " << in["name"].get<std::string>() << " | `" << fs::path(in["path"].get<std::string>()).filename().string()
+      << "` | `" << in["hash"].get<std::string>() << "` |\n";
+  s << "\n## Nodes\n\n| node | type | cache | seconds | parameters |\n|---|---|---|---:|---|\n";
+  for (const auto& n : r["nodes"]) {
+    std::string params;
+    for (const auto& [k, v] : n["params"].items()) params += (params.empty() ? "" : ", ") + k + "=" + fmt_num(v);
+    s << "| " << n["id"].get<std::string>() << " | " << n["type"].get<std::string>() << " | "
+      << n["cache"].get<std::string>() << " | " << fmt_num(n["seconds"]) << " | " << params << " |\n";
+  }
+  for (const auto& [id, m] : r["metrics"].items()) {
+    std::vector<std::pair<std::string, std::string>> rows;
+    std::vector<std::pair<std::string, json>> hists;
+    flatten(m, "", rows, hists);
+    s << "\n## Metrics: " << id << "\n\n| metric | value |\n|---|---:|\n";
+    for (const auto& [k, v] : rows) s << "| " << k << " | " << v << " |\n";
+    for (const auto& [k, h] : hists) {
+      s << "\n**" << k << "**\n\n| bin | count |\n|---|---:|\n";
+      for (std::size_t i = 0; i < h["bins"].size(); ++i)
+        s << "| " << fmt_num(h["bins"][i]) << " | " << fmt_num(h["counts"][i]) << " |\n";
+    }
+  }
+  return s.str();
+}
+
+std::string report_html(const json& r, const fs::path& dir) {
+  std::ostringstream s;
+  s << "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>Patina report: "
+    << html_escape(r["graph"]["file"].get<std::string>()) << "</title><style>"
+    << "body{font-family:system-ui,sans-serif;margin:2em;max-width:1100px;color:#222}"
+    << "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 8px;font-size:13px}"
+    << "th{background:#f0f0f0}td.num{text-align:right}.hit{color:#2a7}.miss{color:#c60}.failed,.skipped{color:#c00}"
+    << ".bar{fill:#4a7fb5}.hist{display:inline-block;margin:0 2em 1em 0}figcaption{font-weight:600}"
+    << ".renders img{max-width:320px;margin:4px;border:1px solid #ddd}</style></head><body>\n";
+  s << "<h1>Patina run report</h1><p>graph <code>" << html_escape(r["graph"]["file"].get<std::string>())
+    << "</code> (hash <code>" << r["graph"]["hash"].get<std::string>() << "</code>), Patina "
+    << html_escape(r["patina_version"].get<std::string>()) << ", total " << fmt_num(r["seconds"]) << " s</p>\n";
+  s << "<h2>Inputs</h2><table><tr><th>name</th><th>file</th><th>content hash</th></tr>";
+  for (const auto& in : r["inputs"])
+    s << "<tr><td>" << html_escape(in["name"].get<std::string>()) << "</td><td>"
+      << html_escape(fs::path(in["path"].get<std::string>()).filename().string()) << "</td><td><code>"
+      << in["hash"].get<std::string>() << "</code></td></tr>";
+  s << "</table>\n<h2>Nodes</h2><table><tr><th>node</th><th>type</th><th>cache</th><th>seconds</th><th>parameters</th></tr>";
+  for (const auto& n : r["nodes"]) {
+    std::string params;
+    for (const auto& [k, v] : n["params"].items()) params += (params.empty() ? "" : ", ") + k + "=" + fmt_num(v);
+    std::string c = n["cache"].get<std::string>();
+    s << "<tr><td>" << html_escape(n["id"].get<std::string>()) << "</td><td>" << html_escape(n["type"].get<std::string>())
+      << "</td><td class=\"" << (c == "not run" ? "skipped" : c) << "\">" << c << "</td><td class=\"num\">"
+      << fmt_num(n["seconds"]) << "</td><td>" << html_escape(params) << "</td></tr>";
+  }
+  s << "</table>\n";
+  for (const auto& [id, m] : r["metrics"].items()) {
+    std::vector<std::pair<std::string, std::string>> rows;
+    std::vector<std::pair<std::string, json>> hists;
+    flatten(m, "", rows, hists);
+    s << "<h2>Metrics: " << html_escape(id) << "</h2><table class=\"metrics\"><tr><th>metric</th><th>value</th></tr>";
+    for (const auto& [k, v] : rows) s << "<tr><td>" << html_escape(k) << "</td><td class=\"num\">" << html_escape(v) << "</td></tr>";
+    s << "</table>\n";
+    for (const auto& [k, h] : hists) s << svg_histogram(k, h);
+  }
+  // Renders written by `patina render DIR/renders` (or `run --render`), embedded as files
+  // next to the report so the page needs no network.
+  std::error_code ec;
+  if (fs::is_directory(dir / "renders", ec)) {
+    std::vector<fs::path> imgs;
+    for (const auto& e : fs::directory_iterator(dir / "renders", ec))
+      if (e.path().extension() == ".png") imgs.push_back(e.path());
+    std::sort(imgs.begin(), imgs.end());
+    if (!imgs.empty()) {
+      s << "<h2>Renders</h2><div class=\"renders\">";
+      for (const auto& p : imgs)
+        s << "<figure class=\"hist\"><img src=\"renders/" << html_escape(p.filename().string()) << "\" alt=\""
+          << html_escape(p.stem().string()) << "\"><figcaption>" << html_escape(p.stem().string()) << "</figcaption></figure>";
+      s << "</div>\n";
+    }
+  }
+  s << "</body></html>\n";
+  return s.str();
+}
+
+static void write_text_atomic(const fs::path& p, const std::string& text) {
+  fs::path tmp = p;
+  tmp += ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    if (!out) throw IoError(p.string() + ": cannot write");
+  }
+  fs::rename(tmp, p);
+}
+
+void write_reports(const fs::path& dir, const Graph& graph, const RunReport& run) {
+  fs::create_directories(dir);
+  json r = report_json(graph, run);
+  write_text_atomic(dir / "report.json", r.dump(2) + "\n");
+  write_text_atomic(dir / "report.md", report_markdown(r));
+  write_text_atomic(dir / "report.html", report_html(r, dir));
+}
+
+void export_value(const Value& value, const fs::path& file, const Registry& registry) {
+  export_value_with_context(value, NodeInputs(), file, registry);
+}
+
+void export_value_with_context(const Value& value, const NodeInputs& producer_inputs, const fs::path& file,
+                               const Registry& registry) {
+  auto ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+  std::string type(value.type_name());
+  if (file.has_parent_path()) fs::create_directories(file.parent_path());
+  if (const Exporter* e = registry.exporter(type, ext)) return (*e)(value, file);
+  if (const ContextExporter* e = registry.context_exporter(type, ext)) return (*e)(value, producer_inputs, file);
+  auto exts = registry.exporter_extensions(type);
+  std::string list;
+  for (const auto& x : exts) list += (list.empty() ? "" : ", ") + x;
+  throw IoError(file.string() + ": cannot write a " + type + " as '" + ext + "' (formats for " + type + ": " +
+                (list.empty() ? std::string("none") : list) + ")");
+}
+
+void write_outputs(const fs::path& dir, const Graph& graph, const RunReport& run, const Registry& registry) {
+  for (const auto& o : graph.outputs) {
+    auto it = run.values.find(o.source.node);
+    if (it == run.values.end() || !it->second.count(o.source.port))
+      throw GraphError("output '" + o.file + "': node '" + o.source.node + "' produced no value");
+    NodeInputs ctx = producer_inputs(graph, run, o.source.node);
+    export_value_with_context(*it->second.at(o.source.port), ctx, dir / o.file, registry);
+  }
+}
+
+NodeInputs producer_inputs(const Graph& graph, const RunReport& run, const std::string& node_id) {
+  std::map<std::string, ValuePtr> in;
+  const NodeDecl* d = graph.node(node_id);
+  if (!d) return NodeInputs();
+  for (const auto& [port, w] : d->in) {
+    if (w.from_input) continue;
+    auto it = run.values.find(w.node);
+    if (it != run.values.end() && it->second.count(w.port)) in[port] = it->second.at(w.port);
+  }
+  return NodeInputs(std::move(in));
+}
+
+}  // namespace patina
