@@ -101,6 +101,25 @@ std::optional<NodeOutputs> Cache::load(const Hash128& key, const Registry& regis
   }
 }
 
+bool Cache::verify(const Hash128& key, std::string* warning) const {
+  if (!enabled()) return false;
+  fs::path p = entry_path(key);
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) return false;
+  std::string bytes = read_all(p);
+  try {
+    BinaryReader r(bytes);
+    Header h = check(bytes, r);
+    if (h.key != key) throw IoError("stored under another key");
+  } catch (const std::exception& e) {
+    if (warning) *warning = "cache entry " + p.string() + " is damaged (" + e.what() + "); discarded, recomputing";
+    fs::remove(p, ec);
+    return false;
+  }
+  fs::last_write_time(p, fs::file_time_type::clock::now(), ec);
+  return true;
+}
+
 void Cache::store(const Hash128& key, const std::string& node_type, const std::string& node_id,
                   const NodeOutputs& outputs, const Registry& registry) const {
   if (!enabled()) return;

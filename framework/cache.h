@@ -38,6 +38,9 @@ class Cache {
   //! deleted, `warning` says why, and nullopt is returned.
   std::optional<NodeOutputs> load(const Hash128& key, const Registry& registry,
                                   std::string* warning = nullptr) const;
+  //! Checks an entry's checksum without decoding it. A damaged entry is deleted and
+  //! `warning` says why; returns false then (and on a miss).
+  bool verify(const Hash128& key, std::string* warning = nullptr) const;
   //! Writes atomically (temporary file + rename). Values whose type cannot be serialized
   //! throw IoError.
   void store(const Hash128& key, const std::string& node_type, const std::string& node_id,

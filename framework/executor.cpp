@@ -281,6 +281,18 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
       s.run.error = why;
     } else if (s.run.status == NodeStatus::Miss || s.need_value) {
       ensure(id);
+    } else {
+      // A hit nobody needs to decode: still check it, so damage is reported and repaired now.
+      std::string warning;
+      if (!cache_.verify(s.run.key, &warning)) {
+        if (opt.progress) {
+          std::lock_guard l2(g_stderr_mutex);
+          std::fprintf(stderr, "warning: node '%s': %s\n", id.c_str(),
+                       warning.empty() ? "cache entry vanished; recomputing" : warning.c_str());
+        }
+        s.run.status = NodeStatus::Miss;
+        ensure(id);
+      }
     }
     say(s);
   };

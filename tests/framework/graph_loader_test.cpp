@@ -1,0 +1,198 @@
+// Every class of graph mistake is reported as file:line:col with a useful message.
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "framework/errors.h"
+#include "framework/graph.h"
+#include "tests/fixtures/toy_nodes.h"
+
+using namespace patina;
+namespace fs = std::filesystem;
+
+namespace {
+
+class GraphLoader : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    toy::register_toy(reg);
+    dir = fs::temp_directory_path() / ("patina_loader_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    std::ofstream(dir / "data.txt") << "hello";
+  }
+  void TearDown() override { fs::remove_all(dir); }
+
+  Graph load(const std::string& text, GraphOverrides ov = {}) { return load_graph_text(text, "g.yaml", dir, reg, ov); }
+  // The message of the ConfigError the text raises ("" if none).
+  std::string error_of(const std::string& text, GraphOverrides ov = {}) {
+    try {
+      load(text, ov);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  Registry reg;
+  fs::path dir;
+};
+
+TEST_F(GraphLoader, ValidGraphFillsDefaultsAndResolvesPaths) {
+  Graph g = load(R"(
+inputs:
+  data: data.txt
+nodes:
+  a: {type: const, params: {value: 3}}
+  b: {type: scale, in: {in: a.out}}
+  f: {type: file-bytes, in: {file: inputs.data}}
+outputs:
+  b.txt: b
+)");
+  ASSERT_EQ(g.nodes.size(), 3u);
+  EXPECT_DOUBLE_EQ(g.node("a")->params.get_real("value"), 3.0);
+  EXPECT_DOUBLE_EQ(g.node("b")->params.get_real("factor"), 2.0);  // default
+  EXPECT_EQ(g.node("b")->in.at("in").port, "out");
+  EXPECT_EQ(g.input("data")->path, (dir / "data.txt").lexically_normal());
+  ASSERT_EQ(g.outputs.size(), 1u);
+  EXPECT_EQ(g.outputs[0].source.port, "out");  // single-output node resolved
+  EXPECT_EQ(g.topological_order(), (std::vector<std::string>{"a", "b", "f"}));
+}
+
+TEST_F(GraphLoader, YamlSyntaxError) {
+  auto e = error_of("nodes:\n  a: {type: const\n  b: x\n");
+  EXPECT_NE(e.find("g.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
+  EXPECT_NE(e.find(":3:"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, UnknownNodeTypeSuggestsClosest) {
+  auto e = error_of("nodes:\n  a: {type: const}\n  b: {type: scal, in: {in: a.out}}\n");
+  EXPECT_NE(e.find("g.yaml:3:13: node 'b': unknown node type 'scal'"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'scale'"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, UnknownParameterListsValidNames) {
+  auto e = error_of("nodes:\n  a: {type: const}\n  b:\n    type: scale\n    in: {in: a.out}\n    params:\n      factr: 3\n");
+  EXPECT_NE(e.find("g.yaml:7:7: node 'b' (scale): unknown parameter 'factr'"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'factor'"), std::string::npos) << e;
+  EXPECT_NE(e.find("valid: factor, iterations, mode, threads, delay_ms"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, OutOfRangeParameterGivesRange) {
+  auto e = error_of("nodes:\n  a: {type: const}\n  b:\n    type: scale\n    in: {in: a.out}\n    params: {iterations: 0}\n");
+  EXPECT_NE(e.find("g.yaml:6:26: node 'b' (scale): parameter 'iterations' must be in [1, 1000], got 0"),
+            std::string::npos)
+      << e;
+}
+
+TEST_F(GraphLoader, WrongTypeParameter) {
+  auto e = error_of("nodes:\n  a: {type: const, params: {value: lots}}\n");
+  EXPECT_NE(e.find("g.yaml:2:36: node 'a' (const): parameter 'value' must be a number, got \"lots\""), std::string::npos) << e;
+  auto e2 = error_of("nodes:\n  a: {type: const}\n  b: {type: scale, in: {in: a.out}, params: {iterations: 2.5}}\n");
+  EXPECT_NE(e2.find("parameter 'iterations' must be an integer, got 2.5"), std::string::npos) << e2;
+  auto e3 = error_of("nodes:\n  a: {type: const}\n  b: {type: scale, in: {in: a.out}, params: {mode: slow}}\n");
+  EXPECT_NE(e3.find("parameter 'mode' must be one of fast|exact, got \"slow\""), std::string::npos) << e3;
+}
+
+TEST_F(GraphLoader, UnknownInputPort) {
+  auto e = error_of("nodes:\n  a: {type: const}\n  b: {type: scale, in: {input: a.out}}\n");
+  EXPECT_NE(e.find("g.yaml:3:25: node 'b' (scale): unknown input port 'input' (ports: in)"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, UnknownOutputPort) {
+  auto e = error_of("nodes:\n  a: {type: pair, in: {in: c.out}}\n  c: {type: const}\n  b: {type: scale, in: {in: a.mid}}\n");
+  EXPECT_NE(e.find("g.yaml:4:29: node 'b' input 'in': node 'a' (pair) has no output 'mid' (outputs: lo, hi)"),
+            std::string::npos)
+      << e;
+}
+
+TEST_F(GraphLoader, TypeMismatchNamesBothTypes) {
+  auto e = error_of("nodes:\n  a: {type: const}\n  t: {type: text, in: {in: a.out}}\n  b: {type: scale, in: {in: t.text}}\n");
+  EXPECT_NE(e.find("g.yaml:4:29: node 'b' input 'in' expects Number but 't.text' is Text"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, MissingRequiredInput) {
+  auto e = error_of("nodes:\n  b: {type: scale}\n");
+  EXPECT_NE(e.find("g.yaml:2:3: node 'b' (scale): missing required input 'in' (Number)"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, OptionalInputMayBeMissing) {
+  EXPECT_NO_THROW(load("nodes:\n  a: {type: const}\n  s: {type: add, in: {a: a.out}}\n"));
+}
+
+TEST_F(GraphLoader, DuplicateId) {
+  auto e = error_of("nodes:\n  a: {type: const}\n  a: {type: const}\n");
+  EXPECT_NE(e.find("g.yaml:3:3: duplicate node id 'a'"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, CycleIsListed) {
+  auto e = error_of("nodes:\n  x: {type: add, in: {a: z.sum}}\n  y: {type: add, in: {a: x.sum}}\n  z: {type: add, in: {a: y.sum}}\n");
+  EXPECT_NE(e.find("cycle in the graph: x -> y -> z -> x"), std::string::npos) << e;
+  EXPECT_NE(e.find("g.yaml:2:3:"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, MissingInputFile) {
+  auto e = error_of("inputs:\n  data: nothere.txt\nnodes:\n  f: {type: file-bytes, in: {file: inputs.data}}\n");
+  EXPECT_NE(e.find("g.yaml:2:9: input 'data': no such file"), std::string::npos) << e;
+  EXPECT_NE(e.find("nothere.txt"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, UnknownNodeInWire) {
+  auto e = error_of("nodes:\n  a: {type: const}\n  b: {type: scale, in: {in: aa.out}}\n");
+  EXPECT_NE(e.find("g.yaml:3:29: node 'b' input 'in': no node 'aa'; did you mean 'a'?"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, UnknownGraphInput) {
+  auto e = error_of("nodes:\n  f: {type: file-bytes, in: {file: inputs.data}}\n");
+  EXPECT_NE(e.find("no graph input named 'data'"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, UnknownSection) {
+  auto e = error_of("node:\n  a: {type: const}\n");
+  EXPECT_NE(e.find("g.yaml:1:1: unknown section 'node'; did you mean 'nodes'?"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, ReportsAllProblemsAtOnce) {
+  auto e = error_of("nodes:\n  a: {type: const, params: {value: x}}\n  b: {type: nope}\n");
+  EXPECT_NE(e.find("g.yaml:2:"), std::string::npos) << e;
+  EXPECT_NE(e.find("g.yaml:3:"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, SetOverrideValidated) {
+  const std::string g = "nodes:\n  a: {type: const}\n  b: {type: scale, in: {in: a.out}}\n";
+  EXPECT_DOUBLE_EQ(load(g, {{}, {"b.factor=5"}}).node("b")->params.get_real("factor"), 5.0);
+  auto e = error_of(g, {{}, {"b.iterations=0"}});
+  EXPECT_NE(e.find("--set b.iterations=0: node 'b' (scale): parameter 'iterations' must be in [1, 1000], got 0"),
+            std::string::npos)
+      << e;
+  e = error_of(g, {{}, {"c.factor=1"}});
+  EXPECT_NE(e.find("no node 'c'"), std::string::npos) << e;
+  e = error_of(g, {{}, {"b.fac=1"}});
+  EXPECT_NE(e.find("has no parameter 'fac'"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, InputOverride) {
+  std::ofstream(dir / "other.txt") << "x";
+  const std::string g = "inputs:\n  data: data.txt\nnodes:\n  f: {type: file-bytes, in: {file: inputs.data}}\n";
+  Graph gr = load(g, {{"data=" + (dir / "other.txt").string()}, {}});
+  EXPECT_EQ(gr.input("data")->path.filename(), "other.txt");
+  auto e = error_of(g, {{"nope=" + (dir / "other.txt").string()}, {}});
+  EXPECT_NE(e.find("the graph has no input 'nope'"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, OutputWithUnknownFormat) {
+  auto e = error_of("nodes:\n  a: {type: const}\noutputs:\n  a.png: a.out\n");
+  EXPECT_NE(e.find("g.yaml:4:3: output 'a.png': cannot write a Number as '.png' (formats: .txt)"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, SweepValidated) {
+  auto e = error_of("nodes:\n  a: {type: const}\n  b: {type: scale, in: {in: a.out}}\nsweep:\n  params:\n    b.iterations: [1, 0]\n");
+  EXPECT_NE(e.find("g.yaml:6:23: sweep parameter 'b.iterations' must be in [1, 1000], got 0"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, DotListsNodesAndWires) {
+  Graph g = load("nodes:\n  a: {type: const}\n  b: {type: scale, in: {in: a.out}}\n");
+  auto dot = g.to_dot();
+  EXPECT_NE(dot.find("\"a\" -> \"b\""), std::string::npos) << dot;
+}
+
+}  // namespace
