@@ -140,12 +140,7 @@ int main(int argc, char** argv) {
   add_viewer_commands(app, registry);
 
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
-
-  try {
+    app.parse(argc, argv);  // view and render run as callbacks in here
     if (*run) {
       Graph g = load(run_o, registry);
       Cache c(cache_dir_for(run_o));
@@ -253,6 +248,8 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Quick start 1: install what is missing, build, run the default job (graphs/shape.yaml on
+# the bundled bunny) and say where the report is.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+"$root/scripts/install-deps.sh"
+"$root/scripts/build.sh"
+cd "$root"
+"$root/build/patina" run graphs/shape.yaml --out out/shape "$@"
