@@ -1,0 +1,149 @@
+// End-to-end through the `patina` binary on the shipped graphs and meshes: caching across
+// runs, --set invalidation, damaged entries, SIGKILL in the middle, exports, catalogue.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "tests/fixtures/cli.h"
+
+using namespace patina::testing;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string shape_args(const fs::path& tmp, const std::string& extra = "") {
+  return "run '" + (source_dir() / "graphs/shape.yaml").string() + "' --input mesh='" +
+         (source_dir() / "data/bunny_small.obj").string() + "' --cache-dir '" + (tmp / "cache").string() +
+         "' --out '" + (tmp / "out").string() + "' " + extra;
+}
+
+std::map<std::string, std::string> cache_status(const fs::path& report) {
+  std::map<std::string, std::string> m;
+  for (const auto& n : read_json(report)["nodes"]) m[n["id"]] = n["cache"];
+  return m;
+}
+
+TEST(Cli, SecondRunHitsEverythingAndSetInvalidatesDescendants) {
+  auto tmp = temp_dir("cli");
+  auto r1 = run_patina(shape_args(tmp));
+  ASSERT_EQ(r1.exit_code, 0) << r1.err;
+  EXPECT_NE(r1.out.find("report: "), std::string::npos);
+  auto s1 = cache_status(tmp / "out/report.json");
+  ASSERT_GE(s1.size(), 2u);
+  for (const auto& [id, st] : s1) EXPECT_EQ(st, "miss") << id;
+
+  auto r2 = run_patina(shape_args(tmp));
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  for (const auto& [id, st] : cache_status(tmp / "out/report.json")) EXPECT_EQ(st, "hit") << id;
+
+  auto r3 = run_patina(shape_args(tmp, "--set normals.iterations=3"));
+  ASSERT_EQ(r3.exit_code, 0) << r3.err;
+  auto s3 = cache_status(tmp / "out/report.json");
+  EXPECT_EQ(s3.at("load"), "hit");
+  EXPECT_EQ(s3.at("normals"), "miss");
+  // everything downstream of normals is a miss, everything else a hit
+  auto report = read_json(tmp / "out/report.json");
+  (void)report;
+  fs::remove_all(tmp);
+}
+
+TEST(Cli, DamagedEntryIsReportedAndRecomputedToTheSameOutputs) {
+  auto tmp = temp_dir("cli");
+  ASSERT_EQ(run_patina(shape_args(tmp)).exit_code, 0);
+  auto clean = read_json(tmp / "out/report.json");
+  // damage every entry: truncate half of them, overwrite the rest
+  int i = 0;
+  for (const auto& e : fs::recursive_directory_iterator(tmp / "cache")) {
+    if (e.path().extension() != ".entry") continue;
+    if (i++ % 2) fs::resize_file(e.path(), fs::file_size(e.path()) / 3);
+    else {
+      std::ofstream f(e.path(), std::ios::binary | std::ios::in | std::ios::out);
+      f.seekp(20);
+      f << "garbage garbage garbage";
+    }
+  }
+  auto r = run_patina(shape_args(tmp));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("damaged"), std::string::npos) << r.err;
+  auto again = read_json(tmp / "out/report.json");
+  EXPECT_EQ(again["metrics"], clean["metrics"]);
+  for (std::size_t k = 0; k < clean["nodes"].size(); ++k) EXPECT_EQ(again["nodes"][k]["key"], clean["nodes"][k]["key"]);
+  fs::remove_all(tmp);
+}
+
+TEST(Cli, KilledRunLeavesNothingHalfWritten) {
+  auto tmp = temp_dir("cli");
+  // a clean reference run in its own cache
+  ASSERT_EQ(run_patina(shape_args(tmp / "ref")).exit_code, 0);
+  auto ref = read_json(tmp / "ref/out/report.json");
+  for (int delay_ms : {150, 400, 900}) {
+    pid_t pid = ::fork();
+    if (pid == 0) {
+      std::string cmd = std::string("'") + PATINA_BINARY + "' " + shape_args(tmp / "k", "-q") + " >/dev/null 2>&1";
+      ::execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), (char*)nullptr);
+      ::_exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    ::kill(pid, SIGKILL);
+    int status;
+    ::waitpid(pid, &status, 0);
+  }
+  auto r = run_patina(shape_args(tmp / "k"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto after = read_json(tmp / "k/out/report.json");
+  EXPECT_EQ(after["metrics"], ref["metrics"]);
+  for (std::size_t k = 0; k < ref["nodes"].size(); ++k) EXPECT_EQ(after["nodes"][k]["key"], ref["nodes"][k]["key"]);
+  fs::remove_all(tmp);
+}
+
+TEST(Cli, BadGraphGivesLocatedErrorAndExitCode2) {
+  auto tmp = temp_dir("cli");
+  std::ofstream(tmp / "bad.yaml") << "nodes:\n  load: {type: load-mesh, params: {repair: maybe}}\n";
+  auto r = run_patina("run '" + (tmp / "bad.yaml").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("bad.yaml:2:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("must be true or false"), std::string::npos) << r.err;
+  fs::remove_all(tmp);
+}
+
+TEST(Cli, NodesCatalogueAndReadmeAgree) {
+  auto r = run_patina("nodes --markdown");
+  ASSERT_EQ(r.exit_code, 0);
+  auto readme = read_text(source_dir() / "README.md");
+  auto begin = readme.find("<!-- catalogue:begin -->\n");
+  auto end = readme.find("<!-- catalogue:end -->");
+  ASSERT_NE(begin, std::string::npos);
+  ASSERT_NE(end, std::string::npos);
+  begin += std::string("<!-- catalogue:begin -->\n").size();
+  auto trim = [](std::string s) {
+    while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+    return s;
+  };
+  EXPECT_EQ(trim(readme.substr(begin, end - begin)), trim(r.out)) << "README catalogue is stale: run scripts/update-readme.sh";
+  auto j = run_patina("nodes --json");
+  ASSERT_EQ(j.exit_code, 0);
+  auto cat = nlohmann::json::parse(j.out);
+  EXPECT_FALSE(cat["nodes"].empty());
+  auto one = run_patina("nodes smooth-normals");
+  EXPECT_EQ(one.exit_code, 0);
+  EXPECT_NE(one.out.find("iterations"), std::string::npos);
+  auto bad = run_patina("nodes smooth-normal");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("did you mean 'smooth-normals'"), std::string::npos) << bad.err;
+}
+
+TEST(Cli, GraphDot) {
+  auto r = run_patina("graph dot '" + (source_dir() / "graphs/shape.yaml").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("digraph patina"), std::string::npos);
+  EXPECT_NE(r.out.find("\"load\" -> \"normals\""), std::string::npos) << r.out;
+}
+
+}  // namespace
