@@ -114,6 +114,11 @@ void register_types(Registry& registry);
 //! \throw IoError / InvalidInput with the file and the first offending element.
 struct LoadMeshOptions {
   bool repair = false;  //!< drop degenerate faces, fix orientation, split non-manifold vertices
+  //! texture image for meshes with UVs but no usable mtllib/map_Kd (e.g. spot_triangulated.obj);
+  //! a relative path is taken relative to the mesh file's folder; "" = the OBJ's map_Kd, if any
+  std::string texture;
+  //! drop vertices no face uses (renumbers vertices); default keeps ids as in the file
+  bool remove_unreferenced = false;
 };
 TriMesh read_mesh(const std::string& path, const LoadMeshOptions& opts = {});
 void write_mesh(const TriMesh& mesh, const std::string& path);
