@@ -1,0 +1,347 @@
+#include "nodes/types.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include "framework/errors.h"
+#include "nodes/mesh_io.h"
+
+namespace patina {
+
+static_assert(std::is_trivially_copyable_v<Vec3> && sizeof(Vec3) == 24);
+static_assert(std::is_trivially_copyable_v<Vec2> && sizeof(Vec2) == 16);
+
+// --- TriMesh ---------------------------------------------------------------------------------
+
+std::array<int, 3> TriMesh::face_vertices(int f) const {
+  // add_face stores the face's halfedge as the one ending at the first vertex given
+  auto h = mesh.halfedge_handle(OMesh::FaceHandle(f));
+  std::array<int, 3> v;
+  for (int k = 0; k < 3; ++k) {
+    v[k] = mesh.to_vertex_handle(h).idx();
+    h = mesh.next_halfedge_handle(h);
+  }
+  return v;
+}
+
+double TriMesh::face_area(int f) const {
+  auto v = face_vertices(f);
+  return 0.5 * OpenMesh::cross(point(v[1]) - point(v[0]), point(v[2]) - point(v[0])).norm();
+}
+
+Vec3 TriMesh::face_centroid(int f) const {
+  auto v = face_vertices(f);
+  return (point(v[0]) + point(v[1]) + point(v[2])) / 3.0;
+}
+
+double TriMesh::bbox_diagonal() const {
+  // vertices no face uses (bun_zipper.ply has 1113) do not count, unless there are no faces
+  const bool any_face = mesh.n_faces() > 0;
+  Vec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+  bool any = false;
+  for (auto vh : mesh.vertices()) {
+    if (any_face && mesh.is_isolated(vh)) continue;
+    lo.minimize(mesh.point(vh));
+    hi.maximize(mesh.point(vh));
+    any = true;
+  }
+  return any ? (hi - lo).norm() : 0.0;
+}
+
+double TriMesh::mean_edge_length() const {
+  double sum = 0;
+  std::size_t n = 0;
+  for (auto eh : mesh.edges()) {
+    sum += mesh.calc_edge_length(eh);
+    ++n;
+  }
+  return n ? sum / double(n) : 0.0;
+}
+
+// --- serialization ---------------------------------------------------------------------------
+
+namespace {
+
+void write_image_bin(const Image& img, BinaryWriter& w) {
+  w.i64(img.width);
+  w.i64(img.height);
+  w.i64(img.channels);
+  w.vec(img.pixels);
+}
+
+Image read_image_bin(BinaryReader& r) {
+  Image img;
+  img.width = int(r.i64());
+  img.height = int(r.i64());
+  img.channels = int(r.i64());
+  img.pixels = r.vec<float>();
+  if (img.width < 0 || img.height < 0 || img.channels < 0 ||
+      img.pixels.size() != std::size_t(img.width) * img.height * img.channels)
+    throw IoError("corrupt Image entry: pixel count does not match its size");
+  return img;
+}
+
+void write_trimesh(const TriMesh& t, BinaryWriter& w) {
+  const auto& m = t.mesh;
+  std::vector<Vec3> points;
+  points.reserve(m.n_vertices());
+  for (auto vh : m.all_vertices()) points.push_back(m.point(vh));
+  std::vector<std::array<int, 3>> faces;
+  std::vector<Vec3> normals;
+  faces.reserve(m.n_faces());
+  normals.reserve(m.n_faces());
+  for (auto fh : m.all_faces()) {
+    if (m.has_face_status() && m.status(fh).deleted())
+      throw InvalidInput("TriMesh has deleted faces; call garbage_collection() before putting it on a port");
+    faces.push_back(t.face_vertices(fh.idx()));
+    normals.push_back(m.normal(fh));
+  }
+  w.vec(points);
+  w.vec(faces);
+  w.vec(normals);
+  w.vec(t.vertex_colors);
+  w.vec(t.corner_uvs);
+  write_image_bin(t.texture, w);
+  w.str(t.texture_name);
+  w.str(t.source_name);
+}
+
+ValuePtr read_trimesh(BinaryReader& r) {
+  auto t = std::make_shared<TriMesh>();
+  auto points = r.vec<Vec3>();
+  auto faces = r.vec<std::array<int, 3>>();
+  auto normals = r.vec<Vec3>();
+  if (normals.size() != faces.size()) throw IoError("corrupt TriMesh entry: face/normal counts differ");
+  auto& m = t->mesh;
+  m.reserve(points.size(), faces.size() * 3 / 2, faces.size());
+  for (auto& p : points) m.add_vertex(p);
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    for (int v : faces[f])
+      if (v < 0 || std::size_t(v) >= points.size()) throw IoError("corrupt TriMesh entry: bad vertex index");
+    auto fh = m.add_face(OMesh::VertexHandle(faces[f][0]), OMesh::VertexHandle(faces[f][1]),
+                         OMesh::VertexHandle(faces[f][2]));
+    if (!fh.is_valid()) throw IoError("corrupt TriMesh entry: face " + std::to_string(f) + " cannot be rebuilt");
+    m.set_normal(fh, normals[f]);
+  }
+  t->vertex_colors = r.vec<Vec3>();
+  t->corner_uvs = r.vec<Vec2>();
+  t->texture = read_image_bin(r);
+  t->texture_name = r.str();
+  t->source_name = r.str();
+  return t;
+}
+
+void write_partition(const Partition& p, BinaryWriter& w) {
+  w.vec(p.labels);
+  w.i64(p.num_regions);
+  w.u64(p.regions.size());
+  for (auto& g : p.regions) {  // field by field: the struct has padding
+    w.pod(g.normal);
+    w.pod(g.center);
+    w.f64(g.area);
+    w.i64(g.faces);
+    w.i64(g.parent);
+  }
+}
+
+ValuePtr read_partition(BinaryReader& r) {
+  auto p = std::make_shared<Partition>();
+  p->labels = r.vec<int>();
+  p->num_regions = int(r.i64());
+  auto n = r.u64();
+  if (n > (1u << 30)) throw IoError("corrupt Partition entry: region count");
+  p->regions.resize(n);
+  for (auto& g : p->regions) {
+    g.normal = r.pod<Vec3>();
+    g.center = r.pod<Vec3>();
+    g.area = r.f64();
+    g.faces = int(r.i64());
+    g.parent = int(r.i64());
+  }
+  return p;
+}
+
+void write_generators(const Generators& g, BinaryWriter& w) {
+  w.u64(g.seeds.size());
+  for (auto& s : g.seeds) {
+    w.i64(s.face);
+    w.i64(s.region);
+    w.pod(s.point);
+  }
+}
+
+ValuePtr read_generators(BinaryReader& r) {
+  auto g = std::make_shared<Generators>();
+  auto n = r.u64();
+  if (n > (1u << 30)) throw IoError("corrupt Generators entry: seed count");
+  g->seeds.resize(n);
+  for (auto& s : g->seeds) {
+    s.face = int(r.i64());
+    s.region = int(r.i64());
+    s.point = r.pod<Vec3>();
+  }
+  return g;
+}
+
+void write_constraints(const Constraints& c, BinaryWriter& w) {
+  w.u64(c.edges.size());
+  for (auto& e : c.edges) {
+    w.i64(e.v0);
+    w.i64(e.v1);
+    w.u32(std::uint32_t(e.tag));
+  }
+  w.u64(c.curves.size());
+  for (auto& curve : c.curves) w.vec(curve);
+}
+
+ValuePtr read_constraints(BinaryReader& r) {
+  auto c = std::make_shared<Constraints>();
+  auto n = r.u64();
+  if (n > (1u << 30)) throw IoError("corrupt Constraints entry: edge count");
+  c->edges.resize(n);
+  for (auto& e : c->edges) {
+    e.v0 = int(r.i64());
+    e.v1 = int(r.i64());
+    auto tag = r.u32();
+    if (tag > 2) throw IoError("corrupt Constraints entry: edge tag " + std::to_string(tag));
+    e.tag = Constraints::Tag(tag);
+  }
+  auto nc = r.u64();
+  if (nc > (1u << 30)) throw IoError("corrupt Constraints entry: curve count");
+  c->curves.resize(nc);
+  for (auto& curve : c->curves) curve = r.vec<int>();
+  return c;
+}
+
+// --- exporters ---------------------------------------------------------------------------------
+
+nlohmann::json vec_json(const Vec3& v) { return nlohmann::json::array({v[0], v[1], v[2]}); }
+
+std::ofstream open_out(const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::trunc);
+  if (!out) throw IoError("cannot write '" + path.string() + "'");
+  return out;
+}
+
+void write_json(const nlohmann::json& j, const std::filesystem::path& path) {
+  auto out = open_out(path);
+  out << j.dump(1) << "\n";
+  if (!out) throw IoError("cannot write '" + path.string() + "'");
+}
+
+const char* tag_name(Constraints::Tag t) {
+  switch (t) {
+    case Constraints::Tag::Feature: return "feature";
+    case Constraints::Tag::Boundary: return "boundary";
+    case Constraints::Tag::User: return "user";
+  }
+  return "?";
+}
+
+nlohmann::json partition_json(const Partition& p) {
+  nlohmann::json regions = nlohmann::json::array();
+  for (auto& g : p.regions)
+    regions.push_back({{"normal", vec_json(g.normal)},
+                       {"center", vec_json(g.center)},
+                       {"area", g.area},
+                       {"faces", g.faces},
+                       {"parent", g.parent}});
+  return {{"num_regions", p.num_regions}, {"labels", p.labels}, {"regions", regions}};
+}
+
+}  // namespace
+
+void register_types(Registry& registry) {
+  registry.add_type({Image::kTypeName, 1, "RGB(A) image, float channels in [0, 1], top row first",
+                     [](const Value& v, BinaryWriter& w) { write_image_bin(value_as<Image>(v), w); },
+                     [](BinaryReader& r) -> ValuePtr { return std::make_shared<Image>(read_image_bin(r)); }});
+  registry.add_type({TriMesh::kTypeName, 1,
+                     "triangle mesh (OpenMesh, double) with optional vertex colors, corner UVs and texture",
+                     [](const Value& v, BinaryWriter& w) { write_trimesh(value_as<TriMesh>(v), w); },
+                     read_trimesh});
+  registry.add_type({FaceField::kTypeName, 1, "one 3-vector per face, e.g. smoothed unit normals",
+                     [](const Value& v, BinaryWriter& w) { w.vec(value_as<FaceField>(v).values); },
+                     [](BinaryReader& r) -> ValuePtr {
+                       auto f = std::make_shared<FaceField>();
+                       f->values = r.vec<Vec3>();
+                       return f;
+                     }});
+  registry.add_type({Partition::kTypeName, 1, "per-face region labels and a region table",
+                     [](const Value& v, BinaryWriter& w) { write_partition(value_as<Partition>(v), w); },
+                     read_partition});
+  registry.add_type({Generators::kTypeName, 1, "CVT generator seeds (face, region, point)",
+                     [](const Value& v, BinaryWriter& w) { write_generators(value_as<Generators>(v), w); },
+                     read_generators});
+  registry.add_type({Constraints::kTypeName, 1, "tagged feature edges and their polylines",
+                     [](const Value& v, BinaryWriter& w) { write_constraints(value_as<Constraints>(v), w); },
+                     read_constraints});
+
+  for (const char* ext : {".ply", ".obj", ".off", ".stl"}) {
+    std::string doc = std::string("mesh as ") + (ext + 1) +
+                      (std::string(ext) == ".ply" ? " (binary, vertex colors)"
+                       : std::string(ext) == ".obj" ? " (UVs; with a texture also <stem>.mat and <stem>_texture.png)"
+                                                    : "");
+    registry.add_exporter(TriMesh::kTypeName, ext, doc, [](const Value& v, const std::filesystem::path& p) {
+      write_mesh(value_as<TriMesh>(v), p.string());
+    });
+  }
+  registry.add_exporter(Image::kTypeName, ".png", "8-bit PNG", [](const Value& v, const std::filesystem::path& p) {
+    write_image(value_as<Image>(v), p.string());
+  });
+  registry.add_exporter(
+      Partition::kTypeName, ".json", "labels per face and the region table (a PLY needs the mesh: patina export)",
+      [](const Value& v, const std::filesystem::path& p) { write_json(partition_json(value_as<Partition>(v)), p); });
+  registry.add_exporter(Partition::kTypeName, ".csv", "face,region per line",
+                        [](const Value& v, const std::filesystem::path& p) {
+                          auto& part = value_as<Partition>(v);
+                          auto out = open_out(p);
+                          out << "face,region\n";
+                          for (std::size_t f = 0; f < part.labels.size(); ++f) out << f << "," << part.labels[f] << "\n";
+                        });
+  registry.add_exporter(FaceField::kTypeName, ".json", "{\"values\": [[x, y, z] per face]}",
+                        [](const Value& v, const std::filesystem::path& p) {
+                          nlohmann::json vals = nlohmann::json::array();
+                          for (auto& x : value_as<FaceField>(v).values) vals.push_back(vec_json(x));
+                          write_json({{"values", vals}}, p);
+                        });
+  registry.add_exporter(FaceField::kTypeName, ".csv", "face,x,y,z per line",
+                        [](const Value& v, const std::filesystem::path& p) {
+                          auto& vals = value_as<FaceField>(v).values;
+                          auto out = open_out(p);
+                          out.precision(17);
+                          out << "face,x,y,z\n";
+                          for (std::size_t f = 0; f < vals.size(); ++f)
+                            out << f << "," << vals[f][0] << "," << vals[f][1] << "," << vals[f][2] << "\n";
+                        });
+  registry.add_exporter(Generators::kTypeName, ".json", "{\"seeds\": [{face, region, point}]}",
+                        [](const Value& v, const std::filesystem::path& p) {
+                          nlohmann::json seeds = nlohmann::json::array();
+                          for (auto& s : value_as<Generators>(v).seeds)
+                            seeds.push_back({{"face", s.face}, {"region", s.region}, {"point", vec_json(s.point)}});
+                          write_json({{"seeds", seeds}}, p);
+                        });
+  registry.add_exporter(Generators::kTypeName, ".ply", "seed points (ASCII PLY point cloud, int region per vertex)",
+                        [](const Value& v, const std::filesystem::path& p) {
+                          auto& seeds = value_as<Generators>(v).seeds;
+                          auto out = open_out(p);
+                          out.precision(17);
+                          out << "ply\nformat ascii 1.0\nelement vertex " << seeds.size()
+                              << "\nproperty double x\nproperty double y\nproperty double z\n"
+                                 "property int face\nproperty int region\nend_header\n";
+                          for (auto& s : seeds)
+                            out << s.point[0] << " " << s.point[1] << " " << s.point[2] << " " << s.face << " "
+                                << s.region << "\n";
+                        });
+  registry.add_exporter(Constraints::kTypeName, ".json",
+                        "{\"edges\": [[v0, v1, tag]], \"curves\": [[vertex ids]]} (vertex ids of the mesh)",
+                        [](const Value& v, const std::filesystem::path& p) {
+                          auto& c = value_as<Constraints>(v);
+                          nlohmann::json edges = nlohmann::json::array();
+                          for (auto& e : c.edges) edges.push_back({e.v0, e.v1, tag_name(e.tag)});
+                          write_json({{"edges", edges}, {"curves", c.curves}}, p);
+                        });
+}
+
+}  // namespace patina
