@@ -1149,3 +1149,34 @@ TriMesh make_trimesh(const std::vector<Vec3>& points, const std::vector<std::arr
 }
 
 }  // namespace patina
+
+namespace patina {
+
+std::vector<fs::path> obj_sidecars(const fs::path& obj) {
+  std::vector<fs::path> out;
+  std::ifstream in(obj);
+  if (!in) return out;
+  auto rest_of = [](const std::string& line, const std::string& key) {
+    auto s = line.substr(line.find(key) + key.size());
+    s.erase(0, s.find_first_not_of(" \t"));
+    auto e = s.find_last_not_of(" \t\r");
+    return e == std::string::npos ? std::string() : s.substr(0, e + 1);
+  };
+  std::string line;
+  std::vector<fs::path> mtls;
+  while (std::getline(in, line)) {
+    auto t = split_ws(line);
+    if (t.size() >= 2 && t[0] == "mtllib") mtls.push_back(obj.parent_path() / rest_of(line, "mtllib"));
+  }
+  for (auto& m : mtls) {
+    out.push_back(m);
+    std::ifstream mi(m);
+    while (mi && std::getline(mi, line)) {
+      auto t = split_ws(line);
+      if (t.size() >= 2 && t[0] == "map_Kd") out.push_back(m.parent_path() / rest_of(line, "map_Kd"));
+    }
+  }
+  return out;
+}
+
+}  // namespace patina

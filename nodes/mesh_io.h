@@ -4,6 +4,7 @@
 //! mesh is built. See docs/io.md for the checks, their order and what `repair` does.
 //! \throw IoError (unreadable / unparsable file), InvalidInput (bad mesh content).
 #include <array>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,10 @@ struct LoadedMesh {
   std::vector<std::string> warnings;
 };
 LoadedMesh load_mesh_file(const std::string& path, const LoadMeshOptions& opts = {});
+
+//! The files an OBJ depends on: its mtllib material files and their map_Kd textures (missing
+//! ones included), for the input's content hash. Reads only `mtllib` / `map_Kd` lines.
+std::vector<std::filesystem::path> obj_sidecars(const std::filesystem::path& obj);
 
 //! Loads an image through OpenImageIO (any format it reads), values in [0, 1].
 Image read_image(const std::string& path);

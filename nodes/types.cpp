@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "framework/errors.h"
+#include "framework/node.h"
 #include "nodes/mesh_io.h"
 
 namespace patina {
@@ -293,6 +294,18 @@ void register_types(Registry& registry) {
   registry.add_exporter(
       Partition::kTypeName, ".json", "labels per face and the region table (a PLY needs the mesh: patina export)",
       [](const Value& v, const std::filesystem::path& p) { write_json(partition_json(value_as<Partition>(v)), p); });
+  registry.add_context_exporter(
+      Partition::kTypeName, ".ply",
+      "mesh PLY with an int per-face `region` property and per-face colors (mesh = the producer's TriMesh input)",
+      [](const Value& v, const NodeInputs& producer, const std::filesystem::path& p) {
+        const TriMesh* mesh = producer.get_opt<TriMesh>("mesh");
+        for (auto& [port, value] : producer.values())
+          if (!mesh && value && value->type_name() == TriMesh::kTypeName) mesh = &value_as<TriMesh>(*value);
+        if (!mesh)
+          throw InvalidInput("cannot export a Partition as .ply: the node that made it has no TriMesh input; "
+                             "export .json or .csv instead");
+        write_partition_ply(*mesh, value_as<Partition>(v), p.string());
+      });
   registry.add_exporter(Partition::kTypeName, ".csv", "face,region per line",
                         [](const Value& v, const std::filesystem::path& p) {
                           auto& part = value_as<Partition>(v);
