@@ -1030,7 +1030,8 @@ void write_mesh(const TriMesh& mesh, const std::string& path) {
   using O = OpenMesh::IO::Options;
   O opt;
   const bool colors = mesh.vertex_colors.size() == m.n_vertices() && m.n_vertices() > 0;
-  if (colors && ext != ".stl") {
+  // OpenMesh 9's OBJ writer refuses vertex colors; STL has none
+  if (colors && ext != ".stl" && ext != ".obj") {
     m.request_vertex_colors();
     for (auto vh : m.vertices()) {
       auto c = mesh.vertex_colors[vh.idx()];
@@ -1058,6 +1059,9 @@ void write_mesh(const TriMesh& mesh, const std::string& path) {
   const bool tex = uvs && mesh.texture.width > 0;
   if (uvs) {
     m.request_halfedge_texcoords2D();
+    // OpenMesh's writer lists the texcoords of every halfedge, boundary ones included: give
+    // those a value that is used anyway so no garbage `vt` lines appear
+    for (auto h : m.halfedges()) m.set_texcoord2D(h, mesh.corner_uvs[0]);
     for (auto fh : m.faces()) {
       auto fv = mesh.face_vertices(fh.idx());
       for (auto h : m.fh_range(fh)) {
