@@ -1,6 +1,7 @@
 #pragma once
 // Shared pieces of the `patina` subcommands.
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,10 @@ ExecOptions exec_options(const CommonOptions& o);
 
 //! "id.port" or "id" (single output) -> (id, port). \throw ConfigError
 std::pair<std::string, std::string> resolve_node_port(const Graph& g, const Registry& r, const std::string& spec);
+
+//! Set by the viewer: renders every intermediate of a finished run into DIR (PNG files).
+extern std::function<std::vector<std::filesystem::path>(const Graph&, const RunReport&, const std::filesystem::path&)>
+    render_run;
 
 //! Registers the viewer subcommands (view, render) when the viewer is built.
 void add_viewer_commands(CLI::App& app, const Registry& registry);

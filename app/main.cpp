@@ -71,6 +71,8 @@ std::pair<std::string, std::string> resolve_node_port(const Graph& g, const Regi
   return {id, port};
 }
 
+std::function<std::vector<fs::path>(const Graph&, const RunReport&, const fs::path&)> render_run;
+
 #ifndef PATINA_HAVE_VIEWER
 void add_viewer_commands(CLI::App&, const Registry&) {}
 #endif
@@ -98,6 +100,8 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run a graph (or its sweep), write reports and outputs");
   add_common(run, run_o);
   run->add_option("--out", out_dir, "output folder (default: out/<graph name> in the current folder)");
+  bool with_renders = false;
+  run->add_flag("--render", with_renders, "also render every intermediate into OUT/renders for the HTML report (needs an X server: xvfb-run)");
 
   // nodes
   std::string node_type;
@@ -166,6 +170,17 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "error: node '%s' (%s) failed: %s\n", n.id.c_str(), n.type.c_str(), n.error.c_str());
           failed = true;
         }
+      if (!failed && with_renders) {
+        if (!render_run) throw ConfigError("--render: this patina was built without the viewer (PATINA_BUILD_VIEWER=OFF)");
+        auto eo2 = eo;
+        for (const auto& n : g.nodes) eo2.targets.push_back(n.id);
+        eo2.progress = false;
+        eo2.summary = false;
+        RunReport all = ex.run(g, eo2);
+        auto files = render_run(g, all, out / "renders");
+        write_reports(out, g, rep);  // the HTML now embeds the renders
+        std::fprintf(stderr, "rendered %zu intermediates into %s\n", files.size(), (out / "renders").string().c_str());
+      }
       if (!failed && !g.outputs.empty()) {
         // A hit whose value was not loaded: load what the outputs need.
         std::vector<std::string> targets;

@@ -120,6 +120,14 @@ void add_viewer_commands(CLI::App& app, const Registry& registry_const) {
   register_viewer_exporters(registry);
   register_context_vtp(registry);
 
+  render_run = [&registry](const Graph& g, const RunReport& run, const fs::path& dir) {
+    ViewOptions o;
+    o.interactive = false;
+    o.width = 640;
+    o.height = 480;
+    return render_all(view_items(g, run, registry), dir, o);
+  };
+
   static ViewArgs view_a, render_a;
   static std::string render_dir;
   auto* view = app.add_subcommand("view", "open intermediates in the VTK viewer (runs what is not cached)");

@@ -6,4 +6,4 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 "$root/scripts/install-deps.sh"
 "$root/scripts/build.sh"
 cd "$root"
-"$root/build/patina" run graphs/shape.yaml --out out/shape "$@"
+xvfb-run -a -s "-screen 0 1600x1200x24" "$root/build/patina" run graphs/shape.yaml --out out/shape --render "$@"
