@@ -26,7 +26,8 @@ std::string shape_args(const fs::path& tmp, const std::string& extra = "") {
 
 std::map<std::string, std::string> cache_status(const fs::path& report) {
   std::map<std::string, std::string> m;
-  for (const auto& n : read_json(report)["nodes"]) m[n["id"]] = n["cache"];
+  const auto j = read_json(report);
+  for (const auto& n : j["nodes"]) m[n["id"]] = n["cache"];
   return m;
 }
 
