@@ -4,6 +4,7 @@
 //! and one Catmull-Clark step. Resampling needs, for each coarse edge, its chain of input
 //! vertices, and for each M_H0 quad, where it sits in its coarse face.
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "nodes/types.h"
@@ -23,9 +24,30 @@ struct PolyMesh : TypedValue<PolyMesh> {
     std::vector<int> chain;  //!< input vertex ids from corner v0 to corner v1, inclusive
     bool sharp = false;      //!< lies on a constraint curve (becomes a crease)
     bool boundary = false;   //!< lies on the input's open boundary
+    std::vector<Vec3> chain_points;  //!< positions of `chain` (so exports need no input mesh)
+    std::array<int, 2> faces{-1, -1};  //!< coarse faces on its left (v0 -> v1) / right; -1 = none
   };
   std::vector<Edge> edges;                   //!< #CE
   std::vector<std::vector<int>> face_edges;  //!< #CF: edge of side i (faces[f][i] -> faces[f][i+1])
+  //! #CF: per side, true when side i runs v0 -> v1 of its edge (false: v1 -> v0). Coarse edges
+  //! never join a vertex to itself and no two join the same pair, so this is also derivable.
+  std::vector<std::vector<std::uint8_t>> face_edge_forward;
+  int input_vertices = 0;       //!< #V of the input mesh (for checks)
+  int euler_characteristic = 0; //!< V - E + F of M_B (equal to the input's)
+  int boundary_loops = 0;       //!< open boundary loops of M_B (equal to the input's)
+};
+
+//! Where an M_H0 vertex sits on M_B, for resampling (docs/domain.md). A Corner is coarse
+//! vertex `id`; an Edge vertex lies on coarse edge `id` at parameter weight[0] in [0, 1] from
+//! its v0 to its v1 (0.5 after one Catmull-Clark step); a Face vertex lies inside coarse face
+//! `id` at sum_k weight[k] * u(corner[k]), u being any parameterization of that face over a
+//! polygon and corner[k] local corner indices into PolyMesh::faces[id] (-1 = unused slot).
+struct QuadVertexLocation {
+  enum class Kind : std::uint8_t { Corner = 0, Edge = 1, Face = 2 };
+  Kind kind = Kind::Corner;
+  int id = -1;
+  std::array<int, 4> corner{-1, -1, -1, -1};
+  std::array<double, 4> weight{0, 0, 0, 0};
 };
 
 //! M_H0: all quads. `face_coarse` says which coarse face of M_B each quad lies in.
@@ -37,6 +59,13 @@ struct QuadMesh : TypedValue<QuadMesh> {
   std::vector<double> shape_numbers;        //!< #F, 1 = square (DESIGN.md section 4)
   std::vector<int> valences;                //!< #V
   std::vector<std::array<int, 2>> creases;  //!< sharp edges (vertex id pairs, a < b)
+  std::vector<QuadVertexLocation> vertex_location;  //!< #V where each vertex sits on M_B
+  //! The quadrangulation of M_B before the Catmull-Clark step (M_Q: quads and triangles over
+  //! the coarse vertices, no Steiner points); its vertex i is coarse vertex i.
+  std::vector<std::vector<int>> split_faces;
+  std::vector<int> split_face_coarse;  //!< coarse face of each split face
+  //! #split faces: local corner indices (into PolyMesh::faces[coarse]) of each split face
+  std::vector<std::vector<int>> split_face_corners;
 };
 
 //! Shape number of the quad (p0, p1, p2, p3): mean of the four corner condition numbers
