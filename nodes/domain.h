@@ -5,6 +5,8 @@
 //! vertices, and for each M_H0 quad, where it sits in its coarse face.
 #include <array>
 #include <cstdint>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "nodes/types.h"
@@ -72,5 +74,26 @@ struct QuadMesh : TypedValue<QuadMesh> {
 //! K = (|p_j - p_i|^2 + |p_j+2 - p_i|^2) / (2 A), divided by 2, so a square scores 1.
 //! Returns +inf for a degenerate corner.
 double quad_shape_number(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3);
+
+// Serialization and exporters (nodes/domain_types.cpp). The binary form is versioned by the
+// registered ValueType; read reproduces the value exactly. \throw IoError on truncated data.
+void write_polymesh(const PolyMesh& m, BinaryWriter& w);
+std::shared_ptr<PolyMesh> read_polymesh(BinaryReader& r);
+void write_quadmesh(const QuadMesh& m, BinaryWriter& w);
+std::shared_ptr<QuadMesh> read_quadmesh(BinaryReader& r);
+//! OBJ: object `coarse_faces` (polygons over the coarse vertices) then object `chains` (each
+//! coarse edge's input vertex chain as an `l` polyline, group `sharp`/`boundary`/`inner`).
+void export_polymesh_obj(const PolyMesh& m, const std::string& path);
+//! only the chains, as OBJ polylines (vertices = chain points)
+void export_chains_obj(const PolyMesh& m, const std::string& path);
+//! ASCII PLY polygons with face properties `region` and `sides`
+void export_polymesh_ply(const PolyMesh& m, const std::string& path);
+//! OBJ quads (with `# shape` comments per quad group-free)
+void export_quadmesh_obj(const QuadMesh& m, const std::string& path);
+//! ASCII PLY quads with face properties `coarse_face`, `shape_number`, vertex `valence`, `kind`
+void export_quadmesh_ply(const QuadMesh& m, const std::string& path);
+//! Registers PolyMesh / QuadMesh (serialization + .obj/.ply exporters). Called by
+//! register_domain_nodes.
+void register_domain_types(Registry& registry);
 
 }  // namespace patina

@@ -1,8 +1,14 @@
+#include "nodes/domain.h"
+#include "nodes/extract.h"
+#include "nodes/quadrangulate.h"
 #include "nodes/register.h"
 
 namespace patina {
 
-// Filled in as the module's nodes land.
-void register_domain_nodes(Registry&) {}
+void register_domain_nodes(Registry& registry) {
+  register_domain_types(registry);
+  registry.add_node(make_extract_spec());
+  registry.add_node(make_quadrangulate_spec());
+}
 
 }  // namespace patina

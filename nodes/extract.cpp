@@ -522,4 +522,39 @@ std::string check_polymesh(const PolyMesh& m) {
   return "";
 }
 
+NodeSpec make_extract_spec() {
+  const ExtractParams d;
+  NodeSpec s;
+  s.type = "extract";
+  s.version = 1;
+  s.doc = "coarse polygon mesh M_B of a partition: corners where >= 3 regions meet, chains, one face per region";
+  s.inputs = {{"mesh", "TriMesh", "the input surface"},
+              {"partition", "Partition", "P_S: connected disk regions (cleanup's output)"},
+              {"constraints", "Constraints", "feature / user curves: their edges become sharp coarse edges", true}};
+  s.outputs = {{"coarse", "PolyMesh", "M_B with each coarse edge's input vertex chain"}};
+  s.params = {
+      ParamSpec::real("constraint_corner_deg", d.constraint_corner_deg, 0, 180,
+                      "turning angle (deg) along a constraint curve that makes a coarse corner; 180 = never"),
+      ParamSpec::boolean("strict_constraints", d.strict_constraints,
+                         "true: a constraint edge with one region on both sides is an error; false: skipped"),
+  };
+  s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
+    ExtractParams p;
+    p.constraint_corner_deg = ps.get_real("constraint_corner_deg");
+    p.strict_constraints = ps.get_bool("strict_constraints");
+    ExtractStats st;
+    auto out = std::make_shared<PolyMesh>(extract_coarse_mesh(
+        in.get<TriMesh>("mesh"), in.get<Partition>("partition"), in.get_opt<Constraints>("constraints"), p, &st));
+    ctx.log(std::to_string(out->points.size()) + " coarse vertices, " + std::to_string(out->edges.size()) +
+            " edges, " + std::to_string(out->faces.size()) + " faces (Euler " +
+            std::to_string(out->euler_characteristic) + ", " + std::to_string(out->boundary_loops) +
+            " boundary loops); " + std::to_string(st.inserted_corners) + " corners inserted" +
+            (st.skipped_constraint_edges ? ", " + std::to_string(st.skipped_constraint_edges) +
+                                               " constraint edges inside regions skipped"
+                                         : std::string()));
+    return {{"coarse", out}};
+  };
+  return s;
+}
+
 }  // namespace patina

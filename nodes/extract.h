@@ -13,6 +13,7 @@
 //! \throw InvalidInput naming the region (or vertex) that breaks any of this.
 #include <string>
 
+#include "framework/node.h"
 #include "nodes/domain.h"
 #include "nodes/types.h"
 
@@ -38,5 +39,8 @@ PolyMesh extract_coarse_mesh(const TriMesh& mesh, const Partition& partition,
 //! opposite directions, one fan around each vertex, no two edges on the same vertex pair.
 //! Returns "" when valid, else a message naming the first offending face / vertex / region.
 std::string check_polymesh(const PolyMesh& m);
+
+//! Node `extract`: mesh: TriMesh, partition: Partition, constraints: Constraints? -> coarse: PolyMesh
+NodeSpec make_extract_spec();
 
 }  // namespace patina

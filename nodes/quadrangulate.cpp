@@ -217,4 +217,27 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
   return out;
 }
 
+NodeSpec make_quadrangulate_spec() {
+  const QuadrangulateParams d;
+  NodeSpec s;
+  s.type = "quadrangulate";
+  s.version = 1;
+  s.doc = "greedy quad split of M_B by lowest shape number (no Steiner points), then one Catmull-Clark step -> all-quad M_H0";
+  s.inputs = {{"coarse", "PolyMesh", "M_B from extract"}};
+  s.outputs = {{"quads", "QuadMesh", "M_H0 with shape numbers, valences, coarse face per quad, vertex locations on M_B"}};
+  s.params = {ParamSpec::boolean("creases", d.creases,
+                                 "sharp (constraint) coarse edges become infinitely sharp Catmull-Clark creases")};
+  s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
+    QuadrangulateParams p;
+    p.creases = ps.get_bool("creases");
+    auto out = std::make_shared<QuadMesh>(quadrangulate(in.get<PolyMesh>("coarse"), p));
+    int regular = 0;
+    for (int v : out->valences) regular += v == 4;
+    ctx.log(std::to_string(out->faces.size()) + " quads, " + std::to_string(out->points.size()) + " vertices (" +
+            std::to_string(out->points.empty() ? 0 : 100 * regular / int(out->points.size())) + "% valence 4)");
+    return {{"quads", out}};
+  };
+  return s;
+}
+
 }  // namespace patina

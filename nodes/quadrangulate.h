@@ -12,6 +12,7 @@
 #include <functional>
 #include <vector>
 
+#include "framework/node.h"
 #include "nodes/domain.h"
 
 namespace patina {
@@ -21,6 +22,9 @@ struct QuadrangulateParams {
 };
 
 QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params = {});
+
+//! Node `quadrangulate`: coarse: PolyMesh -> quads: QuadMesh
+NodeSpec make_quadrangulate_spec();
 
 //! The greedy split of one polygon (corners in order) into quads (and one triangle when the
 //! count is odd). `allowed(i, j)`, if given, says whether a diagonal between local corners i
