@@ -59,7 +59,9 @@ struct QuadMesh : TypedValue<QuadMesh> {
   std::vector<std::array<int, 4>> faces;    //!< #F, counter-clockwise seen from outside
   std::vector<int> face_coarse;             //!< #F coarse face of M_B
   std::vector<double> shape_numbers;        //!< #F, 1 = square (DESIGN.md section 4)
-  std::vector<int> valences;                //!< #V
+  std::vector<int> valences;                //!< #V number of incident edges
+  //! #V 1 on the open boundary: a regular vertex has valence 4 inside, 3 (two quads) there
+  std::vector<std::uint8_t> on_boundary;
   std::vector<std::array<int, 2>> creases;  //!< sharp edges (vertex id pairs, a < b)
   std::vector<QuadVertexLocation> vertex_location;  //!< #V where each vertex sits on M_B
   //! The quadrangulation of M_B before the Catmull-Clark step (M_Q: quads and triangles over

@@ -95,6 +95,7 @@ void write_quadmesh(const QuadMesh& m, BinaryWriter& w) {
   w.vec(m.face_coarse);
   w.vec(m.shape_numbers);
   w.vec(m.valences);
+  w.vec(m.on_boundary);
   w.vec(m.creases);
   w.vec(m.vertex_location);
   write_nested(w, m.split_faces);
@@ -109,6 +110,7 @@ std::shared_ptr<QuadMesh> read_quadmesh(BinaryReader& r) {
   m->face_coarse = r.vec<int>();
   m->shape_numbers = r.vec<double>();
   m->valences = r.vec<int>();
+  m->on_boundary = r.vec<std::uint8_t>();
   m->creases = r.vec<std::array<int, 2>>();
   m->vertex_location = r.vec<QuadVertexLocation>();
   m->split_faces = read_nested<int>(r);

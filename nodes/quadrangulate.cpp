@@ -207,7 +207,11 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
     out.shape_numbers[f] = quad_shape_number(out.points[fv[0]], out.points[fv[1]], out.points[fv[2]], out.points[fv[3]]);
   }
   out.valences.resize(l1.GetNumVertices());
+  out.on_boundary.assign(l1.GetNumVertices(), 0);
   for (int v = 0; v < l1.GetNumVertices(); ++v) out.valences[v] = l1.GetVertexEdges(v).size();
+  for (int e = 0; e < l1.GetNumEdges(); ++e)
+    if (l1.GetEdgeFaces(e).size() == 1)
+      for (int v : l1.GetEdgeVertices(e)) out.on_boundary[v] = 1;
   for (int e = 0; e < l1.GetNumEdges(); ++e)
     if (l1.GetEdgeSharpness(e) >= Sdc::Crease::SHARPNESS_INFINITE) {
       const auto ev = l1.GetEdgeVertices(e);

@@ -255,7 +255,8 @@ TEST(Extract, RealMeshesWithVoronoiPartitions) {
     int regions;
   };
   for (Case c : {Case{"bunny_small.obj", 40}, Case{"bunny_closed.obj", 150}, Case{"fandisk.obj", 60},
-                 Case{"demosthenes_lowres.obj", 80}, Case{"blub_triangulated.obj", 60},
+                 Case{"demosthenes_lowres.obj", 80}, Case{"bun_zipper.ply", 150},
+                 Case{"blub_triangulated.obj", 60},
                  Case{"spot_triangulated.obj", 60}}) {
     SCOPED_TRACE(c.file);
     TriMesh t = dom_load(std::string(PATINA_SOURCE_DIR) + "/data/" + c.file);

@@ -48,6 +48,11 @@ void expect_valid(const PolyMesh& c, const QuadMesh& q, bool closed) {
     val[e.second]++;
   }
   for (int v = 0; v < nv; ++v) EXPECT_EQ(q.valences[v], val[v]) << v;
+  ASSERT_EQ(q.on_boundary.size(), q.points.size());
+  std::vector<char> bnd(nv, 0);
+  for (const auto& [e, n] : undirected)
+    if (n == 1) bnd[e.first] = bnd[e.second] = 1;
+  for (int v = 0; v < nv; ++v) EXPECT_EQ(q.on_boundary[v], bnd[v]) << v;
   EXPECT_EQ(nv - int(undirected.size()) + int(q.faces.size()), c.euler_characteristic);
   for (int f = 0; f < int(q.faces.size()); ++f) {
     EXPECT_GE(q.face_coarse[f], 0);
