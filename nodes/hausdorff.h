@@ -1,0 +1,89 @@
+#pragma once
+//! Two-sided Hausdorff distance between triangle soups in the style of Metro (Cignoni,
+//! Rocchini, Scopigno 1998), as used by the report's Table 1 (HD column).
+//!
+//! Samples on a soup S (per direction, budget N = `samples`):
+//!   1. every referenced vertex (V samples);
+//!   2. edges: with R = N - V and density rho = R / area(S), Metro's linear density
+//!      sqrt(rho) along the unique undirected edges, capped at R / 2 samples, placed evenly
+//!      along the concatenation of all edges (no randomness);
+//!   3. faces: the rest, area-uniform and stratified: sample j picks the face containing
+//!      area coordinate (j + u_j) area(S) / N_F, then a uniform point in it (u_j and the
+//!      barycentric numbers from std::mt19937_64 seeded per fixed chunk of samples).
+//! Each sample's distance to the other soup is exact (double precision point-triangle,
+//! Ericson's algorithm) found through Embree's rtcPointQuery over conservative float bounds.
+//! max uses all samples; mean and RMS use the area-uniform face samples only (they estimate
+//! the surface integrals; vertex and edge samples would bias them); when there are no face
+//! samples they fall back to all samples. The sample set depends only on (soup, N, seed),
+//! never on the thread count, and sums run in sample order, so results are bit-identical
+//! with any number of threads.
+//! \throw InvalidInput for empty soups or bad vertex ids.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "nodes/mesh_measures.h"
+
+namespace patina {
+
+//! closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5);
+//! degenerate triangles fall back to the closest point on their three edges
+Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
+struct SampleSet {
+  std::vector<Vec3> points;        //!< vertex samples, then edge samples, then face samples
+  std::size_t vertex_samples = 0;  //!< points[0, vertex_samples) are the referenced vertices
+  std::size_t edge_samples = 0;
+  std::size_t face_samples = 0;
+  std::vector<int> vertex_ids;  //!< #vertex_samples: which soup point each vertex sample is
+};
+//! `stream` separates the two directions' random streams (0 forward, 1 backward).
+SampleSet metro_samples(const TriangleSoup& soup, std::size_t samples, std::uint64_t seed,
+                        std::uint64_t stream = 0);
+
+//! Exact closest-point distances to a triangle soup (Embree BVH over float bounds rounded
+//! outward; exact double-precision distance in the callback).
+class ClosestPointIndex {
+ public:
+  explicit ClosestPointIndex(const TriangleSoup& soup);
+  ~ClosestPointIndex();
+  ClosestPointIndex(const ClosestPointIndex&) = delete;
+  ClosestPointIndex& operator=(const ClosestPointIndex&) = delete;
+  //! distance from p to the soup; `triangle` receives the closest triangle
+  double distance(const Vec3& p, int* triangle = nullptr) const;
+  //! distances of many points (TBB parallel over the calling arena)
+  std::vector<double> distances(const std::vector<Vec3>& points) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct HausdorffParams {
+  long long samples = 500000;  // samples per direction (vertices + edges + faces), >= 1
+  std::uint64_t seed = 1;      // random stream of the face samples
+  int threads = 0;             // 0 = all cores; does not change results
+};
+
+struct DistanceStats {
+  double max = 0, mean = 0, rms = 0;  //!< absolute, in the meshes' units
+  std::size_t samples = 0, vertex_samples = 0, edge_samples = 0, face_samples = 0;
+  Vec3 max_at{0, 0, 0};  //!< the sample where max is reached (first one in sample order)
+};
+
+struct HausdorffResult {
+  DistanceStats forward;   //!< samples on A, distances to B
+  DistanceStats backward;  //!< samples on B, distances to A
+  double max = 0;          //!< max(forward.max, backward.max): the Hausdorff distance
+  double mean = 0, rms = 0;  //!< over both directions' mean/RMS samples pooled
+  double diag_a = 0;       //!< bbox diagonal of A (the input)
+  double diag_metro = 0;   //!< Metro's normalizer, see metro_diagonal
+  std::vector<double> b_vertex_error;  //!< #points of B: distance of each point of B to A
+};
+
+//! A is the input (the scan), B the output surface.
+HausdorffResult hausdorff(const TriangleSoup& a, const TriangleSoup& b,
+                          const HausdorffParams& p = {});
+
+}  // namespace patina

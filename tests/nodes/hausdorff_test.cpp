@@ -1,0 +1,278 @@
+#include "nodes/hausdorff.h"
+
+#include <OpenMesh/Core/IO/MeshIO.hh>
+
+#include <cmath>
+#include <map>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "framework/errors.h"
+
+using namespace patina;
+
+namespace {
+
+// Icosphere of radius r: icosahedron, each face split 1-to-4 `levels` times, projected.
+TriangleSoup icosphere(int levels, double r = 1.0) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  TriangleSoup s;
+  s.points = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+              {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  s.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (auto& p : s.points) p = p.normalized();
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<int, int>, int> mid;
+    auto midpoint = [&](int a, int b) {
+      auto key = std::minmax(a, b);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      s.points.push_back(((s.points[a] + s.points[b]) * 0.5).normalized());
+      const int id = static_cast<int>(s.points.size()) - 1;
+      mid[key] = id;
+      return id;
+    };
+    std::vector<std::array<int, 3>> next;
+    for (const auto& f : s.triangles) {
+      const int a = midpoint(f[0], f[1]), b = midpoint(f[1], f[2]), c = midpoint(f[2], f[0]);
+      next.push_back({f[0], a, c});
+      next.push_back({f[1], b, a});
+      next.push_back({f[2], c, b});
+      next.push_back({a, b, c});
+    }
+    s.triangles = next;
+  }
+  for (auto& p : s.points) p *= r;
+  return s;
+}
+
+// n x n grid of the unit square at height z (2 n^2 triangles)
+TriangleSoup grid(int n, double z, double jitter = 0, std::uint64_t seed = 1) {
+  TriangleSoup s;
+  std::mt19937_64 g(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) s.points.push_back({double(i) / n, double(j) / n, z + jitter * u(g)});
+  auto id = [n](int i, int j) { return j * (n + 1) + i; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      s.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      s.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return s;
+}
+
+TriangleSoup load(const std::string& name) {
+  OMesh m;
+  const std::string path = std::string(PATINA_SOURCE_DIR) + "/data/" + name;
+  if (!OpenMesh::IO::read_mesh(m, path)) throw std::runtime_error("cannot read " + path);
+  return soup_from_mesh(m);
+}
+
+double brute_force_distance(const Vec3& p, const TriangleSoup& s) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& f : s.triangles)
+    best = std::min(best, point_triangle_distance(p, s.points[f[0]], s.points[f[1]], s.points[f[2]]));
+  return best;
+}
+
+double brute_force_max(const SampleSet& samples, const TriangleSoup& to) {
+  double m = 0;
+  for (const auto& p : samples.points) m = std::max(m, brute_force_distance(p, to));
+  return m;
+}
+
+}  // namespace
+
+TEST(PointTriangle, VoronoiRegions) {
+  const Vec3 a{0, 0, 0}, b{1, 0, 0}, c{0, 1, 0};
+  EXPECT_DOUBLE_EQ(point_triangle_distance({0.2, 0.2, 3}, a, b, c), 3);     // face
+  EXPECT_DOUBLE_EQ(point_triangle_distance({-1, -1, 0}, a, b, c), std::sqrt(2.0));  // vertex a
+  EXPECT_DOUBLE_EQ(point_triangle_distance({2, 0, 0}, a, b, c), 1);         // vertex b
+  EXPECT_DOUBLE_EQ(point_triangle_distance({0, 3, 0}, a, b, c), 2);         // vertex c
+  EXPECT_DOUBLE_EQ(point_triangle_distance({0.5, -2, 0}, a, b, c), 2);      // edge ab
+  EXPECT_DOUBLE_EQ(point_triangle_distance({-2, 0.5, 0}, a, b, c), 2);      // edge ca
+  EXPECT_NEAR(point_triangle_distance({1, 1, 0}, a, b, c), std::sqrt(0.5), 1e-15);  // edge bc
+  // degenerate triangle (collinear): distance to the segment
+  EXPECT_DOUBLE_EQ(point_triangle_distance({0.5, 1, 0}, a, b, {0.5, 0, 0}), 1);
+}
+
+TEST(Sampling, BudgetAndDeterminism) {
+  const TriangleSoup s = icosphere(3);
+  const SampleSet a = metro_samples(s, 20000, 7);
+  EXPECT_EQ(a.points.size(), 20000u);
+  EXPECT_EQ(a.vertex_samples, s.points.size());
+  EXPECT_GT(a.edge_samples, 0u);
+  EXPECT_GE(a.face_samples, a.edge_samples);  // edges get at most half of the rest
+  const SampleSet b = metro_samples(s, 20000, 7);
+  EXPECT_EQ(a.points, b.points);
+  const SampleSet c = metro_samples(s, 20000, 8);
+  EXPECT_NE(a.points, c.points);
+  // all samples on the (unit) polyhedron: inside the unit ball, not far below it
+  for (const auto& p : a.points) {
+    EXPECT_LE(p.norm(), 1 + 1e-12);
+    EXPECT_GT(p.norm(), 0.95);
+  }
+  // fewer samples than vertices: vertices only
+  const SampleSet v = metro_samples(s, 10, 7);
+  EXPECT_EQ(v.points.size(), s.points.size());
+  EXPECT_EQ(v.face_samples, 0u);
+}
+
+TEST(Sampling, FaceSamplesAreAreaUniform) {
+  // two triangles of area 1 and 3: 1/4 of the face samples on the first
+  TriangleSoup s;
+  s.points = {{0, 0, 0}, {1, 0, 0}, {0, 2, 0}, {10, 0, 0}, {13, 0, 0}, {10, 2, 0}};
+  s.triangles = {{0, 1, 2}, {3, 4, 5}};
+  const SampleSet a = metro_samples(s, 100006, 3);
+  std::size_t first = 0;
+  for (std::size_t i = a.vertex_samples + a.edge_samples; i < a.points.size(); ++i)
+    first += a.points[i][0] < 5 ? 1 : 0;
+  EXPECT_NEAR(double(first) / double(a.face_samples), 0.25, 1e-3);  // stratified: tight
+}
+
+TEST(Hausdorff, ScaledSphereKnownAnswer) {
+  // P = icosphere inscribed in the sphere of radius r, B = 1.01 P (same triangulation, scaled
+  // about the centre). Backward (samples on B): dist(s x, P) <= |s x - x| = 0.01 |x| <= 0.01 r,
+  // with equality at the scaled vertices (the radial direction lies in P's normal cone at a
+  // vertex because every point of P has |w| <= r), and vertices are always sampled. Forward
+  // (samples on P): distance to the face planes of sP, at most 0.01 max_f h_f < 0.01 r. So the
+  // Hausdorff distance of the discrete meshes is exactly 0.01 r.
+  const double r = 2.5;
+  const TriangleSoup a = icosphere(4, r);
+  TriangleSoup b = a;
+  for (auto& p : b.points) p *= 1.01;
+  HausdorffParams hp;
+  hp.samples = 50000;
+  const HausdorffResult h = hausdorff(a, b, hp);
+  EXPECT_NEAR(h.max, 0.01 * r, 0.005 * 0.01 * r);  // the acceptance bound: 0.5 %
+  EXPECT_NEAR(h.max, 0.01 * r, 1e-12 * r);         // in fact exact
+  EXPECT_NEAR(h.backward.max, 0.01 * r, 1e-12 * r);
+  EXPECT_LE(h.forward.max, 0.01 * r);
+  EXPECT_GT(h.forward.max, 0.0099 * r);  // the fine sphere's faces are close to the sphere
+  EXPECT_GT(h.diag_a, 0.85 * 2 * r * std::sqrt(3.0));
+  EXPECT_LE(h.diag_a, 2 * r * std::sqrt(3.0) * (1 + 1e-12));
+  EXPECT_GT(h.diag_metro, h.diag_a);
+  ASSERT_EQ(h.b_vertex_error.size(), b.points.size());
+  for (double e : h.b_vertex_error) EXPECT_NEAR(e, 0.01 * r, 1e-12 * r);
+}
+
+TEST(Hausdorff, OffsetPlaneGivesOffset) {
+  const double d = 0.0375;
+  const TriangleSoup a = grid(20, 0.0), b = grid(13, d);  // different triangulations
+  HausdorffParams hp;
+  hp.samples = 20000;
+  const HausdorffResult h = hausdorff(a, b, hp);
+  for (const DistanceStats* s : {&h.forward, &h.backward}) {
+    EXPECT_NEAR(s->max, d, 1e-14);
+    EXPECT_NEAR(s->mean, d, 1e-14);
+    EXPECT_NEAR(s->rms, d, 1e-14);
+  }
+  EXPECT_NEAR(h.max, d, 1e-14);
+  EXPECT_NEAR(h.diag_a, std::sqrt(2.0), 1e-15);
+  // Metro's box: union [0,1]^2 x [0,d], grown by 2 % of its diagonal on every side
+  const double D = std::sqrt(2 + d * d), g = 0.02 * D;
+  EXPECT_NEAR(h.diag_metro, std::sqrt(2 * (1 + 2 * g) * (1 + 2 * g) + (d + 2 * g) * (d + 2 * g)),
+              1e-14);
+}
+
+TEST(Hausdorff, MaxEqualsBruteForce) {
+  // bumpy grid against a differently triangulated bumpy grid, and a coarse sphere against a
+  // jittered finer one: every sample's distance checked against all triangles
+  struct Case {
+    TriangleSoup a, b;
+  };
+  std::vector<Case> cases;
+  cases.push_back({grid(12, 0.0, 0.05, 1), grid(9, 0.02, 0.05, 2)});
+  TriangleSoup s2 = icosphere(2, 1.0);
+  std::mt19937_64 g(5);
+  std::uniform_real_distribution<double> u(-0.03, 0.03);
+  for (auto& p : s2.points) p += Vec3(u(g), u(g), u(g));
+  cases.push_back({icosphere(1, 1.05), s2});
+  for (const auto& c : cases) {
+    HausdorffParams hp;
+    hp.samples = 4000;
+    const HausdorffResult h = hausdorff(c.a, c.b, hp);
+    const SampleSet sa = metro_samples(c.a, 4000, hp.seed, 0);
+    const SampleSet sb = metro_samples(c.b, 4000, hp.seed, 1);
+    const double fa = brute_force_max(sa, c.b), fb = brute_force_max(sb, c.a);
+    EXPECT_NEAR(h.forward.max, fa, 1e-12 * fa);
+    EXPECT_NEAR(h.backward.max, fb, 1e-12 * fb);
+    EXPECT_NEAR(h.max, std::max(fa, fb), 1e-12 * std::max(fa, fb));
+    // per-sample, not just the max
+    ClosestPointIndex idx(c.b);
+    const auto d = idx.distances(sa.points);
+    for (std::size_t i = 0; i < sa.points.size(); ++i) {
+      const double bf = brute_force_distance(sa.points[i], c.b);
+      ASSERT_NEAR(d[i], bf, 1e-12 * std::max(bf, 1e-300)) << "sample " << i;
+    }
+  }
+}
+
+TEST(Hausdorff, BunnyAgainstPerturbedBunnyBruteForce) {
+  const TriangleSoup a = load("bunny_small.obj");
+  TriangleSoup b = a;
+  std::mt19937_64 g(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double amp = 0.002 * referenced_bbox(a).diagonal();
+  for (auto& p : b.points) p += Vec3(u(g), u(g), u(g)) * amp;
+  HausdorffParams hp;
+  hp.samples = 6000;
+  const HausdorffResult h = hausdorff(a, b, hp);
+  const double fa = brute_force_max(metro_samples(a, 6000, hp.seed, 0), b);
+  const double fb = brute_force_max(metro_samples(b, 6000, hp.seed, 1), a);
+  EXPECT_NEAR(h.forward.max, fa, 1e-12 * fa);
+  EXPECT_NEAR(h.backward.max, fb, 1e-12 * fb);
+  EXPECT_GT(h.max, 0);
+  EXPECT_LT(h.max, std::sqrt(3.0) * amp);
+}
+
+TEST(Hausdorff, SameNumbersWithOneAndTwoThreads) {
+  const TriangleSoup a = load("bunny_small.obj");
+  TriangleSoup b = a;
+  for (auto& p : b.points) p = p * 1.003 + Vec3(0.01, 0, 0);
+  HausdorffParams hp;
+  hp.samples = 150000;
+  hp.threads = 1;
+  const HausdorffResult h1 = hausdorff(a, b, hp);
+  hp.threads = 2;
+  const HausdorffResult h2 = hausdorff(a, b, hp);
+  EXPECT_EQ(h1.max, h2.max);
+  EXPECT_EQ(h1.mean, h2.mean);
+  EXPECT_EQ(h1.rms, h2.rms);
+  EXPECT_EQ(h1.forward.mean, h2.forward.mean);
+  EXPECT_EQ(h1.backward.rms, h2.backward.rms);
+  EXPECT_EQ(h1.b_vertex_error, h2.b_vertex_error);
+  hp.seed = 2;  // a different seed moves the face samples
+  const HausdorffResult h3 = hausdorff(a, b, hp);
+  EXPECT_NE(h1.forward.mean, h3.forward.mean);
+}
+
+TEST(Hausdorff, RejectsBadInput) {
+  TriangleSoup empty;
+  const TriangleSoup s = grid(2, 0);
+  try {
+    hausdorff(empty, s);
+    FAIL() << "no throw";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("input has no faces"), std::string::npos) << e.what();
+  }
+  TriangleSoup bad = s;
+  bad.triangles[1][2] = 99;
+  try {
+    hausdorff(s, bad);
+    FAIL() << "no throw";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("refers to vertex 99"), std::string::npos) << e.what();
+  }
+  HausdorffParams hp;
+  hp.samples = 0;
+  EXPECT_THROW(hausdorff(s, s, hp), InvalidInput);
+  TriangleSoup nan = s;
+  nan.points[0][1] = std::nan("");
+  EXPECT_THROW(hausdorff(s, nan), InvalidInput);
+}
