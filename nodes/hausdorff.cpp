@@ -331,6 +331,10 @@ ClosestPointIndex::ClosestPointIndex(const TriangleSoup& soup) : impl_(std::make
 ClosestPointIndex::~ClosestPointIndex() = default;
 
 double ClosestPointIndex::distance(const Vec3& p, int* triangle) const {
+  return distance_hinted(p, -1, triangle);
+}
+
+double ClosestPointIndex::distance_hinted(const Vec3& p, int hint, int* triangle) const {
   Query q;
   q.p = p;
   q.soup = impl_->soup;
@@ -344,14 +348,23 @@ double ClosestPointIndex::distance(const Vec3& p, int* triangle) const {
   pq.z = static_cast<float>(p[2]);
   pq.time = 0.f;
   pq.radius = std::numeric_limits<float>::infinity();
+  const auto& P = impl_->soup->points;
+  const auto& T = impl_->soup->triangles;
+  if (hint >= 0 && static_cast<std::size_t>(hint) < T.size()) {
+    // An upper bound from a nearby sample's closest triangle shrinks the search at once;
+    // the minimum found is the same (exact and order-independent).
+    const auto& f = T[hint];
+    q.best = point_triangle_distance(p, P[f[0]], P[f[1]], P[f[2]]);
+    q.best_triangle = hint;
+    pq.radius = round_up(q.best + q.slack);
+  }
   RTCPointQueryContext ctx;
   rtcInitPointQueryContext(&ctx);
   rtcPointQuery(impl_->scene, &pq, &ctx, query_callback, &q);
   if (q.best_triangle < 0) {
     // cannot happen for a non-empty soup; keep the result exact regardless
-    const auto& P = impl_->soup->points;
-    for (std::size_t t = 0; t < impl_->soup->triangles.size(); ++t) {
-      const auto& f = impl_->soup->triangles[t];
+    for (std::size_t t = 0; t < T.size(); ++t) {
+      const auto& f = T[t];
       const double d = point_triangle_distance(p, P[f[0]], P[f[1]], P[f[2]]);
       if (d < q.best) {
         q.best = d;
@@ -367,7 +380,8 @@ std::vector<double> ClosestPointIndex::distances(const std::vector<Vec3>& points
   std::vector<double> d(points.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 1024),
                     [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i < r.end(); ++i) d[i] = distance(points[i]);
+    int hint = -1;  // consecutive samples are close: reuse the last closest triangle
+    for (std::size_t i = r.begin(); i < r.end(); ++i) d[i] = distance_hinted(points[i], hint, &hint);
   });
   return d;
 }

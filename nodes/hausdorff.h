@@ -52,6 +52,9 @@ class ClosestPointIndex {
   ClosestPointIndex& operator=(const ClosestPointIndex&) = delete;
   //! distance from p to the soup; `triangle` receives the closest triangle
   double distance(const Vec3& p, int* triangle = nullptr) const;
+  //! same, starting from the upper bound given by triangle `hint` (ignored if < 0); the
+  //! result does not depend on the hint
+  double distance_hinted(const Vec3& p, int hint, int* triangle = nullptr) const;
   //! distances of many points (TBB parallel over the calling arena)
   std::vector<double> distances(const std::vector<Vec3>& points) const;
 

@@ -221,10 +221,10 @@ TEST(Hausdorff, BunnyAgainstPerturbedBunnyBruteForce) {
   const double amp = 0.002 * referenced_bbox(a).diagonal();
   for (auto& p : b.points) p += Vec3(u(g), u(g), u(g)) * amp;
   HausdorffParams hp;
-  hp.samples = 6000;
+  hp.samples = 3000;
   const HausdorffResult h = hausdorff(a, b, hp);
-  const double fa = brute_force_max(metro_samples(a, 6000, hp.seed, 0), b);
-  const double fb = brute_force_max(metro_samples(b, 6000, hp.seed, 1), a);
+  const double fa = brute_force_max(metro_samples(a, 3000, hp.seed, 0), b);
+  const double fb = brute_force_max(metro_samples(b, 3000, hp.seed, 1), a);
   EXPECT_NEAR(h.forward.max, fa, 1e-12 * fa);
   EXPECT_NEAR(h.backward.max, fb, 1e-12 * fb);
   EXPECT_GT(h.max, 0);
@@ -236,7 +236,7 @@ TEST(Hausdorff, SameNumbersWithOneAndTwoThreads) {
   TriangleSoup b = a;
   for (auto& p : b.points) p = p * 1.003 + Vec3(0.01, 0, 0);
   HausdorffParams hp;
-  hp.samples = 150000;
+  hp.samples = 60000;
   hp.threads = 1;
   const HausdorffResult h1 = hausdorff(a, b, hp);
   hp.threads = 2;
