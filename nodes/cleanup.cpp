@@ -1,0 +1,369 @@
+#include "nodes/cleanup.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <tuple>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "framework/errors.h"
+#include "nodes/partition_util.h"
+
+namespace patina {
+namespace {
+
+enum class Split { None, Normal, Spatial2, Spatial3 };
+
+struct Setup {
+  const OMesh& mesh;
+  const FaceGeometry& geo;
+  const FaceAdjacency& adj;
+  double mean_edge;
+  const CleanupParams& p;
+};
+
+struct BoundaryHalfedge {
+  int from, to, side;  // side: label across, -1 = mesh boundary
+  bool cut;
+};
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << v;
+  return s.str();
+}
+
+RegionStatus evaluate(const Setup& c, const std::vector<int>& labels, int r, const int* fb,
+                      const int* fe, const Vec3& h, Split& split) {
+  RegionStatus st;
+  split = Split::None;
+  const int nfr = int(fe - fb);
+  auto fail = [&](bool& flag, const std::string& why) {
+    flag = false;
+    if (!st.reason.empty()) st.reason += "; ";
+    st.reason += why;
+  };
+  // R1: normals and plane distance
+  const double cosmin = std::cos(c.p.normal_tol_deg * M_PI / 180.0);
+  int off = 0;
+  for (const int* it = fb; it != fe; ++it)
+    if (c.geo.area[*it] > 0 && !(OpenMesh::dot(c.geo.normal[*it], h) > cosmin)) ++off;
+  if (off) fail(st.r1, "R1: " + std::to_string(off) + " face normals outside " + fmt(c.p.normal_tol_deg) + " deg of h");
+  std::vector<int> verts;
+  verts.reserve(3 * nfr);
+  for (const int* it = fb; it != fe; ++it)
+    for (int k = 0; k < 3; ++k) verts.push_back(c.adj.from[3 * std::size_t(*it) + k]);
+  std::sort(verts.begin(), verts.end());
+  verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+  // plane through the mid-range of heights along h (the center of the region's box in a
+  // frame with third axis h); tolerance relative to the axis-aligned bbox diagonal
+  const Vec3 axis = std::abs(h[0]) < 0.6 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+  const Vec3 fu = OpenMesh::cross(h, axis).normalized(), fw = OpenMesh::cross(h, fu);
+  Vec3 lo(1e300, 1e300, 1e300), hi(-1e300, -1e300, -1e300);
+  double hlo = 1e300, hhi = -1e300;
+  for (int v : verts) {
+    const Vec3 q = c.mesh.point(OMesh::VertexHandle(v));
+    lo.minimize(q);
+    hi.maximize(q);
+    const double z = OpenMesh::dot(q, h);
+    hlo = std::min(hlo, z), hhi = std::max(hhi, z);
+  }
+  const double dmax = 0.5 * (hhi - hlo);
+  const double diag = (hi - lo).norm();
+  if (dmax > c.p.plane_tol_rel * diag)
+    fail(st.r1, "R1: plane distance " + fmt(dmax / std::max(diag, 1e-300)) + " x bbox diagonal > " + fmt(c.p.plane_tol_rel));
+  // R2: Euler characteristic and boundary loops
+  std::vector<BoundaryHalfedge> bh;
+  int inner_cuts = 0;
+  for (const int* it = fb; it != fe; ++it) {
+    for (int k = 0; k < 3; ++k) {
+      const std::size_t i = 3 * std::size_t(*it) + k;
+      const int g = c.adj.nbr[i];
+      if (g >= 0 && labels[g] == r) {
+        if (c.adj.cut[i]) ++inner_cuts;
+        continue;
+      }
+      bh.push_back({c.adj.from[i], c.adj.to[i], g < 0 ? -1 : labels[g], c.adj.cut[i] != 0});
+    }
+  }
+  if (inner_cuts) fail(st.r2, "R2: " + std::to_string(inner_cuts / 2) + " constraint edges inside");
+  const long long nb = (long long)bh.size();
+  const long long chi = (long long)verts.size() - (3LL * nfr + nb) / 2 + nfr;
+  if (chi != 1) fail(st.r2, "R2: Euler characteristic " + std::to_string(chi));
+  std::sort(bh.begin(), bh.end(), [](const auto& a, const auto& b) { return a.from < b.from; });
+  bool pinched = false;
+  for (std::size_t i = 1; i < bh.size(); ++i) pinched |= bh[i].from == bh[i - 1].from;
+  if (pinched) fail(st.r2, "R2: boundary passes a vertex twice");
+  std::vector<int> loop;  // indices into bh, in boundary order (region on the left)
+  int loops = 0;
+  if (!pinched && !bh.empty()) {
+    std::vector<char> used(bh.size(), 0);
+    for (std::size_t s = 0; s < bh.size(); ++s) {
+      if (used[s]) continue;
+      ++loops;
+      std::size_t i = s;
+      while (!used[i]) {
+        used[i] = 1;
+        if (loops == 1) loop.push_back(int(i));
+        auto it = std::lower_bound(bh.begin(), bh.end(), bh[i].to,
+                                   [](const BoundaryHalfedge& e, int v) { return e.from < v; });
+        if (it == bh.end() || it->from != bh[i].to) break;
+        i = std::size_t(it - bh.begin());
+      }
+    }
+  }
+  if (bh.empty()) fail(st.r2, "R2: no boundary (closed surface)");
+  else if (loops > 1) fail(st.r2, "R2: " + std::to_string(loops) + " boundary loops");
+  // R3: corners, convexity, approximation
+  int ncorners = 0;
+  if (st.r2) {
+    const int n = int(loop.size());
+    std::vector<int> corner;  // positions in loop; the corner is bh[loop[i]].from
+    for (int i = 0; i < n; ++i) {
+      const auto& in = bh[loop[(i + n - 1) % n]];
+      const auto& out = bh[loop[i]];
+      bool is_corner = in.side != out.side || in.cut != out.cut;
+      if (!is_corner) {
+        const auto vh = OMesh::VertexHandle(out.from);
+        int seen[3];
+        int ns = 0;
+        if (c.mesh.is_boundary(vh)) seen[ns++] = -1;
+        for (auto f : c.mesh.vf_range(vh)) {
+          const int l = labels[f.idx()];
+          if (std::find(seen, seen + ns, l) == seen + ns) seen[ns++] = l;
+          if (ns == 3) break;
+        }
+        is_corner = ns >= 3;
+      }
+      if (is_corner) corner.push_back(i);
+    }
+    ncorners = int(corner.size());
+    if (ncorners < 3) {
+      fail(st.r3, "R3: " + std::to_string(ncorners) + " corners");
+    } else {
+      const Vec3& u = fu;
+      const Vec3& w = fw;
+      std::vector<Vec2> q(n);
+      for (int i = 0; i < n; ++i) {
+        const Vec3 x = c.mesh.point(OMesh::VertexHandle(bh[loop[i]].from));
+        q[i] = Vec2(OpenMesh::dot(x, u), OpenMesh::dot(x, w));
+      }
+      const double sin_tol = std::sin(c.p.convex_tol_deg * M_PI / 180.0);
+      int reflex = 0;
+      double worst = 0;
+      for (int k = 0; k < ncorners; ++k) {
+        const Vec2 a = q[corner[k]] - q[corner[(k + ncorners - 1) % ncorners]];
+        const Vec2 b = q[corner[(k + 1) % ncorners]] - q[corner[k]];
+        if (a[0] * b[1] - a[1] * b[0] < -sin_tol * a.norm() * b.norm()) ++reflex;
+        const int i0 = corner[k], i1 = corner[(k + 1) % ncorners] + (k + 1 == ncorners ? n : 0);
+        const Vec2 A = q[i0], d = q[i1 % n] - A;
+        const double l2 = d.sqrnorm();
+        for (int i = i0 + 1; i < i1; ++i) {
+          const Vec2 x = q[i % n] - A;
+          const double t = l2 > 0 ? std::clamp(OpenMesh::dot(x, d) / l2, 0.0, 1.0) : 0.0;
+          worst = std::max(worst, (x - t * d).norm());
+        }
+      }
+      if (reflex) fail(st.r3, "R3: " + std::to_string(reflex) + " reflex corners");
+      if (worst > c.p.boundary_c * c.mean_edge)
+        fail(st.r3, "R3: boundary " + fmt(worst / c.mean_edge) + " mean edges from its polygon > " + fmt(c.p.boundary_c));
+    }
+  }
+  if (!st.r1) split = Split::Normal;
+  else if (!st.r2 || !st.r3) split = (st.r2 && ncorners < 3) ? Split::Spatial3 : Split::Spatial2;
+  return st;
+}
+
+// farthest-first seeds among pts (first: farthest from their mean)
+std::vector<Vec3> farthest_seeds(const std::vector<Vec3>& pts, int k) {
+  Vec3 mean(0, 0, 0);
+  for (const auto& x : pts) mean += x;
+  mean /= double(pts.size());
+  std::vector<double> d(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) d[i] = (pts[i] - mean).sqrnorm();
+  std::vector<Vec3> seeds;
+  for (int s = 0; s < k; ++s) {
+    const std::size_t best = std::size_t(std::max_element(d.begin(), d.end()) - d.begin());
+    if (s > 0 && !(d[best] > 0)) break;
+    seeds.push_back(pts[best]);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const double e = (pts[i] - pts[best]).sqrnorm();
+      d[i] = s == 0 ? e : std::min(d[i], e);
+    }
+  }
+  return seeds;
+}
+
+// sub-labels (0..k-1) for the faces [fb, fe) of a failing region
+void split_region(const Setup& c, const int* fb, const int* fe, const Vec3& h, Split kind,
+                  std::vector<int>& sub) {
+  const int n = int(fe - fb);
+  std::vector<Vec3> pts(n);
+  std::vector<double> w(n);
+  for (int i = 0; i < n; ++i) w[i] = c.geo.area[fb[i]] + 1e-300;
+  std::vector<Vec3> seeds;
+  if (kind == Split::Normal) {
+    for (int i = 0; i < n; ++i) pts[i] = c.geo.normal[fb[i]];
+    seeds = farthest_seeds(pts, 2);
+  }
+  if (seeds.size() < 2) {
+    for (int i = 0; i < n; ++i) pts[i] = c.geo.centroid[fb[i]];
+    seeds = farthest_seeds(pts, kind == Split::Spatial3 ? 3 : 2);
+  }
+  std::vector<int> lab;
+  if (seeds.size() < 2) {
+    lab.assign(n, 0);
+  } else {
+    online_kmeans(pts, w, {}, {}, seeds, lab, 30);
+  }
+  for (int i = 0; i < n; ++i) sub[fb[i]] = lab[i];
+}
+
+double mean_edge_length(const FaceAdjacency& adj) {
+  double s = 0;
+  long long n = 0;
+  for (int f = 0; f < adj.num_faces; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const std::size_t i = 3 * std::size_t(f) + k;
+      if (adj.nbr[i] < 0 || adj.nbr[i] > f) s += adj.length[i], ++n;
+    }
+  return n ? s / double(n) : 0.0;
+}
+
+void validate(const TriMesh& tm, const Partition& part, const CleanupParams& p) {
+  const int nf = int(tm.mesh.n_faces());
+  if (nf == 0) throw InvalidInput("cleanup: the mesh has no faces");
+  if (int(part.labels.size()) != nf)
+    throw InvalidInput("cleanup: the partition labels " + std::to_string(part.labels.size()) +
+                       " faces but the mesh has " + std::to_string(nf) + "; connect a partition of the same mesh");
+  for (int f = 0; f < nf; ++f)
+    if (part.labels[f] < 0 || part.labels[f] >= part.num_regions)
+      throw InvalidInput("cleanup: face " + std::to_string(f) + " has label " + std::to_string(part.labels[f]) +
+                         " outside [0, " + std::to_string(part.num_regions) + ")");
+  if (!(p.normal_tol_deg > 0) || !(p.plane_tol_rel > 0) || !(p.boundary_c > 0))
+    throw InvalidInput("cleanup: normal_tol_deg, plane_tol_rel and boundary_c must be > 0");
+}
+
+std::vector<RegionStatus> check_all(const Setup& c, const std::vector<int>& labels, int n,
+                                    std::vector<Split>* kinds, std::vector<Partition::Region>* table_out) {
+  const auto table = region_table(c.geo, labels, n);
+  const LabelFaces lf = label_faces(labels, n);
+  std::vector<RegionStatus> st(n);
+  std::vector<Split> k(n);
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& rr) {
+    for (int r = rr.begin(); r < rr.end(); ++r)
+      st[r] = evaluate(c, labels, r, lf.begin(r), lf.end(r), table[r].normal, k[r]);
+  });
+  if (kinds) *kinds = std::move(k);
+  if (table_out) *table_out = table;
+  return st;
+}
+
+}  // namespace
+
+std::vector<RegionStatus> check_regions(const TriMesh& tm, const Partition& part,
+                                        const Constraints* constraints, const CleanupParams& p) {
+  validate(tm, part, p);
+  tbb::task_arena arena(p.threads > 0 ? p.threads : tbb::task_arena::automatic);
+  std::vector<RegionStatus> st;
+  arena.execute([&] {
+    const FaceGeometry geo = face_geometry(tm.mesh);
+    const FaceAdjacency adj = face_adjacency(tm.mesh, constraints);
+    const Setup c{tm.mesh, geo, adj, mean_edge_length(adj), p};
+    st = check_all(c, part.labels, part.num_regions, nullptr, nullptr);
+  });
+  return st;
+}
+
+CleanupResult cleanup(const TriMesh& tm, const Partition& part, const Constraints* constraints,
+                      const CleanupParams& p) {
+  validate(tm, part, p);
+  const int nf = int(tm.mesh.n_faces());
+  CleanupResult res;
+  tbb::task_arena arena(p.threads > 0 ? p.threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    const FaceGeometry geo = face_geometry(tm.mesh);
+    const FaceAdjacency adj = face_adjacency(tm.mesh, constraints);
+    const Setup c{tm.mesh, geo, adj, mean_edge_length(adj), p};
+    // each face keeps the parent of the input region it started in
+    std::vector<int> parent_face(nf);
+    for (int f = 0; f < nf; ++f) {
+      const int l = part.labels[f];
+      parent_face[f] = l < int(part.regions.size()) ? part.regions[l].parent : -1;
+    }
+    std::vector<int> labels = part.labels;
+    int n = compact_labels(labels);
+    std::vector<Split> kinds;
+    std::vector<RegionStatus> st;
+    for (int round = 0;; ++round) {
+      st = check_all(c, labels, n, &kinds, nullptr);
+      const int failing = int(std::count_if(st.begin(), st.end(), [](const auto& s) { return !s.ok(); }));
+      res.rounds = round;
+      if (failing == 0 || round >= p.max_rounds) break;
+      const LabelFaces lf = label_faces(labels, n);
+      std::vector<int> sub(nf, 0);
+      tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& rr) {
+        for (int r = rr.begin(); r < rr.end(); ++r)
+          if (kinds[r] != Split::None) {
+            Vec3 h(0, 0, 0);
+            for (const int* it = lf.begin(r); it != lf.end(r); ++it) h += geo.area[*it] * geo.normal[*it];
+            split_region(c, lf.begin(r), lf.end(r), h.norm() > 0 ? h.normalized() : h, kinds[r], sub);
+          }
+      });
+      std::vector<int> raw(nf);
+      for (int f = 0; f < nf; ++f) raw[f] = 3 * labels[f] + sub[f];
+      // a failing single face cannot be split: it joins its longest-edge neighbour
+      for (int r = 0; r < n; ++r) {
+        if (kinds[r] == Split::None || lf.count(r) != 1) continue;
+        const int f = *lf.begin(r);
+        int best = -1;
+        double len = -1;
+        for (int k = 0; k < 3; ++k) {
+          const int g = adj.pass(f, k);
+          if (g >= 0 && adj.length[3 * std::size_t(f) + k] > len) len = adj.length[3 * std::size_t(f) + k], best = g;
+        }
+        if (best >= 0) raw[f] = raw[best];
+      }
+      Partition next = make_partition(adj, geo, raw, p.min_region_faces, labels);
+      labels = std::move(next.labels);
+      n = next.num_regions;
+    }
+    std::vector<int> parents(n, -1);
+    std::vector<char> set(n, 0);
+    for (int f = 0; f < nf; ++f)
+      if (!set[labels[f]]) set[labels[f]] = 1, parents[labels[f]] = parent_face[f];
+    res.partition.labels = std::move(labels);
+    res.partition.num_regions = n;
+    res.partition.regions = region_table(geo, res.partition.labels, n, parents);
+    res.status = std::move(st);
+    res.failing = int(std::count_if(res.status.begin(), res.status.end(), [](const auto& s) { return !s.ok(); }));
+  });
+  return res;
+}
+
+Metrics CleanupResult::report() const {
+  Metrics m;
+  auto& d = m.data;
+  d["regions"] = partition.num_regions;
+  d["rounds"] = rounds;
+  d["failing"] = failing;
+  nlohmann::json table = nlohmann::json::array(), fails = nlohmann::json::array();
+  for (int r = 0; r < partition.num_regions; ++r) {
+    const auto& g = partition.regions[r];
+    const RegionStatus s = r < int(status.size()) ? status[r] : RegionStatus{};
+    table.push_back({{"region", r}, {"faces", g.faces}, {"area", g.area},
+                     {"normal", {g.normal[0], g.normal[1], g.normal[2]}}, {"parent", g.parent},
+                     {"R1", s.r1}, {"R2", s.r2}, {"R3", s.r3}});
+    if (!s.ok()) fails.push_back({{"region", r}, {"reason", s.reason}});
+  }
+  d["table"] = std::move(table);
+  d["failures"] = std::move(fails);
+  return m;
+}
+
+}  // namespace patina

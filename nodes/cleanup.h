@@ -1,0 +1,59 @@
+#pragma once
+//! cleanup: makes every region of a partition a valid coarse face (report, section 3):
+//! (R1) height field: with h the area-weighted average normal, every face normal n has
+//!      n . h > cos(normal_tol_deg), and half the region's height range along h (the largest
+//!      distance of its vertices to the plane perpendicular to h through the middle of that
+//!      range) is at most plane_tol_rel x the diagonal of its axis-aligned bounding box;
+//! (R2) disk: edge-connected, Euler characteristic 1, one boundary loop that passes no vertex
+//!      twice, no constraint edge inside;
+//! (R3) the coarse polygon through the region's corners (docs/segmentation.md) has at least
+//!      3 corners, is convex in the plane perpendicular to h (interior angles at most
+//!      180 + convex_tol_deg degrees) and every boundary vertex lies within
+//!      boundary_c x (mean edge length) of it.
+//! A region failing R1 is split by normal 2-means, one failing R2 or R3 by spatial 2-means
+//! (3-means when it has fewer than 3 corners); a failing single face joins the neighbour
+//! it shares its longest edge with; pieces below `min_region_faces` join a
+//! sibling; rounds repeat until all pass or `max_rounds`. Regions still failing are reported
+//! by id and reason, never passed silently.
+//! \throw InvalidInput when the partition does not fit the mesh.
+#include <string>
+#include <vector>
+
+#include "framework/value.h"
+#include "nodes/types.h"
+
+namespace patina {
+
+struct CleanupParams {
+  double normal_tol_deg = 90;   // R1 face-normal cone half-angle around h, (0, 180]
+  double plane_tol_rel = 0.05;  // R1 plane distance / region bbox diagonal, (0, 1]
+  double boundary_c = 4.0;      // R3 boundary-to-polygon distance / mean edge length, > 0
+  double convex_tol_deg = 10;   // R3 allowed excess of an interior angle over 180 deg, [0, 90]
+  int max_rounds = 40;          // split rounds, [0, 1000]
+  int min_region_faces = 1;     // pieces of a split below this many faces join a sibling, [1, 1e6]
+  int threads = 0;              // 0 = all cores; does not change results
+};
+
+//! Status of one region against R1..R3; `reason` lists the failures ("" = passes).
+struct RegionStatus {
+  bool r1 = true, r2 = true, r3 = true;
+  std::string reason;
+  bool ok() const { return r1 && r2 && r3; }
+};
+
+struct CleanupResult {
+  Partition partition;
+  std::vector<RegionStatus> status;  //!< per region of `partition`
+  int rounds = 0;
+  int failing = 0;
+  Metrics report() const;  //!< region table with R1/R2/R3 status and the failures
+};
+
+CleanupResult cleanup(const TriMesh& mesh, const Partition& partition, const Constraints* constraints,
+                      const CleanupParams& p = {});
+
+//! Checks every region of `partition` (as cleanup does, without splitting).
+std::vector<RegionStatus> check_regions(const TriMesh& mesh, const Partition& partition,
+                                        const Constraints* constraints, const CleanupParams& p = {});
+
+}  // namespace patina
