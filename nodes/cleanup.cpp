@@ -221,6 +221,46 @@ void split_region(const Setup& c, const int* fb, const int* fe, const Vec3& h, S
   } else {
     online_kmeans(pts, w, {}, {}, seeds, lab, 30);
   }
+  if (kind == Split::Normal && seeds.size() == 2) {
+    // normal clusters can be scattered on noisy scans: if they fall apart into more than
+    // two pieces, split in space instead, from the centroids of the two normal clusters
+    for (int i = 0; i < n; ++i) sub[fb[i]] = lab[i];
+    int pieces = 0;
+    std::vector<int> stack;
+    std::vector<char> seen(n, 0);
+    auto local = [&](int f) { return int(std::lower_bound(fb, fe, f) - fb); };
+    for (int s = 0; s < n && pieces <= 2; ++s) {
+      if (seen[s]) continue;
+      ++pieces;
+      seen[s] = 1;
+      stack.assign({s});
+      while (!stack.empty()) {
+        const int i = stack.back();
+        stack.pop_back();
+        for (int k = 0; k < 3; ++k) {
+          const int g = c.adj.pass(fb[i], k);
+          if (g < 0) continue;
+          const int j = local(g);
+          if (j >= n || fb[j] != g || seen[j] || lab[j] != lab[i]) continue;
+          seen[j] = 1;
+          stack.push_back(j);
+        }
+      }
+    }
+    if (pieces > 2) {
+      Vec3 cs[2] = {Vec3(0, 0, 0), Vec3(0, 0, 0)};
+      double ws[2] = {0, 0};
+      for (int i = 0; i < n; ++i) {
+        cs[lab[i]] += w[i] * c.geo.centroid[fb[i]];
+        ws[lab[i]] += w[i];
+      }
+      if (ws[0] > 0 && ws[1] > 0) {
+        for (int i = 0; i < n; ++i) pts[i] = c.geo.centroid[fb[i]];
+        seeds = {cs[0] / ws[0], cs[1] / ws[1]};
+        online_kmeans(pts, w, {}, {}, seeds, lab, 30);
+      }
+    }
+  }
   for (int i = 0; i < n; ++i) sub[fb[i]] = lab[i];
 }
 
@@ -249,15 +289,25 @@ void validate(const TriMesh& tm, const Partition& part, const CleanupParams& p) 
     throw InvalidInput("cleanup: normal_tol_deg, plane_tol_rel and boundary_c must be > 0");
 }
 
+// `reuse` (may be empty): per region, its status and split kind from the previous round when
+// neither it nor any neighbour changed (the checks only see a region and its neighbours)
 std::vector<RegionStatus> check_all(const Setup& c, const std::vector<int>& labels, int n,
-                                    std::vector<Split>* kinds, std::vector<Partition::Region>* table_out) {
+                                    std::vector<Split>* kinds, std::vector<Partition::Region>* table_out,
+                                    const std::vector<const RegionStatus*>& reuse = {},
+                                    const std::vector<Split>& reuse_kind = {}) {
   const auto table = region_table(c.geo, labels, n);
   const LabelFaces lf = label_faces(labels, n);
   std::vector<RegionStatus> st(n);
   std::vector<Split> k(n);
   tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& rr) {
-    for (int r = rr.begin(); r < rr.end(); ++r)
+    for (int r = rr.begin(); r < rr.end(); ++r) {
+      if (!reuse.empty() && reuse[r]) {
+        st[r] = *reuse[r];
+        k[r] = reuse_kind[r];
+        continue;
+      }
       st[r] = evaluate(c, labels, r, lf.begin(r), lf.end(r), table[r].normal, k[r]);
+    }
   });
   if (kinds) *kinds = std::move(k);
   if (table_out) *table_out = table;
@@ -300,11 +350,49 @@ CleanupResult cleanup(const TriMesh& tm, const Partition& part, const Constraint
     int n = compact_labels(labels);
     std::vector<Split> kinds;
     std::vector<RegionStatus> st;
+    std::vector<int> prev_labels;
+    std::vector<std::pair<int, int>> history;
+    int stalled = 0;
     for (int round = 0;; ++round) {
-      st = check_all(c, labels, n, &kinds, nullptr);
+      std::vector<const RegionStatus*> reuse;
+      std::vector<Split> reuse_kind;
+      if (!prev_labels.empty()) {
+        // old id of each new region whose face set is unchanged, else -1
+        std::vector<int> same(n, -2), count(n, 0);
+        std::vector<int> old_count(*std::max_element(prev_labels.begin(), prev_labels.end()) + 1, 0);
+        for (int f = 0; f < nf; ++f) {
+          ++old_count[prev_labels[f]];
+          ++count[labels[f]];
+          int& s = same[labels[f]];
+          if (s == -2) s = prev_labels[f];
+          else if (s != prev_labels[f]) s = -1;
+        }
+        for (int r = 0; r < n; ++r)
+          if (same[r] >= 0 && old_count[same[r]] != count[r]) same[r] = -1;
+        std::vector<char> dirty(n, 0);
+        for (int r = 0; r < n; ++r) dirty[r] = same[r] < 0;
+        for (int f = 0; f < nf; ++f)
+          for (int k = 0; k < 3; ++k) {
+            const int g = adj.nbr[3 * std::size_t(f) + k];
+            if (g >= 0 && labels[g] != labels[f] && same[labels[g]] < 0) dirty[labels[f]] = 1;
+          }
+        reuse.assign(n, nullptr);
+        reuse_kind.assign(n, Split::None);
+        for (int r = 0; r < n; ++r)
+          if (!dirty[r]) reuse[r] = &st[same[r]], reuse_kind[r] = kinds[same[r]];
+      }
+      std::vector<RegionStatus> next_st = check_all(c, labels, n, &kinds, nullptr, reuse, reuse_kind);
+      st = std::move(next_st);
       const int failing = int(std::count_if(st.begin(), st.end(), [](const auto& s) { return !s.ok(); }));
       res.rounds = round;
-      if (failing == 0 || round >= p.max_rounds) break;
+      // a cycle of length 1 or 2 (same failures, same region count) means no progress
+      history.emplace_back(failing, n);
+      const std::size_t hs = history.size();
+      const bool cycle = (hs >= 2 && history[hs - 2] == history[hs - 1]) ||
+                         (hs >= 3 && history[hs - 3] == history[hs - 1]);
+      stalled = cycle ? stalled + 1 : 0;
+      if (failing == 0 || round >= p.max_rounds || stalled >= p.stall_rounds) break;
+      prev_labels = labels;
       const LabelFaces lf = label_faces(labels, n);
       std::vector<int> sub(nf, 0);
       tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& rr) {
@@ -329,9 +417,24 @@ CleanupResult cleanup(const TriMesh& tm, const Partition& part, const Constraint
         }
         if (best >= 0) raw[f] = raw[best];
       }
-      Partition next = make_partition(adj, geo, raw, p.min_region_faces, labels);
-      labels = std::move(next.labels);
-      n = next.num_regions;
+      // pieces below min_region_faces rejoin a sibling, unless the split region was itself
+      // small (then the pieces stay, or the split would be undone every round)
+      std::vector<int> comp;
+      int nc = connected_components(adj, raw, comp);
+      nc = split_constraint_crossings(adj, comp, nc);
+      {
+        const std::vector<int> tmp = comp;
+        nc = connected_components(adj, tmp, comp);
+      }
+      std::vector<int> group(nc, -1);
+      std::vector<char> mergeable(nc, 0);
+      for (int f = 0; f < nf; ++f) {
+        if (group[comp[f]] >= 0) continue;
+        group[comp[f]] = labels[f];
+        mergeable[comp[f]] = lf.count(labels[f]) >= 4 * p.min_region_faces;
+      }
+      n = merge_small_components(adj, comp, nc, p.min_region_faces, group, mergeable);
+      labels = std::move(comp);
     }
     std::vector<int> parents(n, -1);
     std::vector<char> set(n, 0);

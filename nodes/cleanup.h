@@ -10,10 +10,12 @@
 //!      3 corners, is convex in the plane perpendicular to h (interior angles at most
 //!      180 + convex_tol_deg degrees) and every boundary vertex lies within
 //!      boundary_c x (mean edge length) of it.
-//! A region failing R1 is split by normal 2-means, one failing R2 or R3 by spatial 2-means
+//! A region failing R1 is split by normal 2-means (in space from the two normal clusters'
+//! centroids when those fall apart into more than two pieces), one failing R2 or R3 by spatial 2-means
 //! (3-means when it has fewer than 3 corners); a failing single face joins the neighbour
 //! it shares its longest edge with; pieces below `min_region_faces` join a
-//! sibling; rounds repeat until all pass or `max_rounds`. Regions still failing are reported
+//! sibling; rounds repeat until all pass, `max_rounds`, or the rounds cycle (same number of
+//! failing regions and of regions as one or two rounds before, `stall_rounds` times). Regions still failing are reported
 //! by id and reason, never passed silently.
 //! \throw InvalidInput when the partition does not fit the mesh.
 #include <string>
@@ -28,9 +30,10 @@ struct CleanupParams {
   double normal_tol_deg = 90;   // R1 face-normal cone half-angle around h, (0, 180]
   double plane_tol_rel = 0.05;  // R1 plane distance / region bbox diagonal, (0, 1]
   double boundary_c = 4.0;      // R3 boundary-to-polygon distance / mean edge length, > 0
-  double convex_tol_deg = 10;   // R3 allowed excess of an interior angle over 180 deg, [0, 90]
+  double convex_tol_deg = 20;   // R3 allowed excess of an interior angle over 180 deg, [0, 90]
   int max_rounds = 40;          // split rounds, [0, 1000]
-  int min_region_faces = 1;     // pieces of a split below this many faces join a sibling, [1, 1e6]
+  int stall_rounds = 4;         // stop after this many rounds repeating the last or the one before, [1, 1000]
+  int min_region_faces = 4;     // pieces of a split below this many faces join a sibling, [1, 1e6]
   int threads = 0;              // 0 = all cores; does not change results
 };
 

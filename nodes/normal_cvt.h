@@ -15,7 +15,7 @@ namespace patina {
 struct NormalCvtParams {
   int max_iterations = 50;   // k-means sweeps over all faces, [1, 10000]
   int min_region_faces = 30; // components below this many faces are merged, [1, 1e9]
-  double min_region_fraction = 0.002;  // ... or below this fraction of all faces, [0, 0.5]
+  double min_region_fraction = 0.005;  // ... or below this fraction of all faces, [0, 0.5]
   int threads = 0;           // 0 = all cores; does not change results
 };
 

@@ -167,7 +167,8 @@ LabelFaces label_faces(const std::vector<int>& labels, int num_labels) {
 }
 
 int merge_small_components(const FaceAdjacency& adj, std::vector<int>& labels, int num_labels,
-                           int min_faces, const std::vector<int>& group_of_label) {
+                           int min_faces, const std::vector<int>& group_of_label,
+                           const std::vector<char>& mergeable) {
   if (min_faces <= 1 || num_labels <= 1) return num_labels;
   LabelFaces lf = label_faces(labels, num_labels);
   // union-find over labels; members of each root kept for the boundary scans
@@ -182,7 +183,7 @@ int merge_small_components(const FaceAdjacency& adj, std::vector<int>& labels, i
   };
   std::vector<int> small;
   for (int l = 0; l < num_labels; ++l)
-    if (size[l] < min_faces) small.push_back(l);
+    if (size[l] < min_faces && (mergeable.empty() || mergeable[l])) small.push_back(l);
   std::stable_sort(small.begin(), small.end(), [&](int a, int b) { return size[a] < size[b]; });
   std::vector<std::pair<int, double>> shared;  // (neighbour root, boundary length)
   std::vector<int> forbidden;

@@ -54,8 +54,10 @@ int split_constraint_crossings(const FaceAdjacency& adj, std::vector<int>& label
 //! Returns the new number of labels. `labels` must be connected components already.
 //! With `group_of_label` (size num_labels), a neighbour of the same group is preferred
 //! (spatial-cvt keeps P_S inside its P_N region where it can).
+//! With `mergeable` (size num_labels), only labels flagged 1 are merged away.
 int merge_small_components(const FaceAdjacency& adj, std::vector<int>& labels, int num_labels,
-                           int min_faces, const std::vector<int>& group_of_label = {});
+                           int min_faces, const std::vector<int>& group_of_label = {},
+                           const std::vector<char>& mergeable = {});
 
 //! Faces of each label as CSR: faces of label l are faces[offsets[l] .. offsets[l+1]),
 //! in increasing index order.
