@@ -105,6 +105,8 @@ struct Constraints : TypedValue<Constraints> {
   };
   std::vector<Edge> edges;  //!< sorted by (v0, v1), unique
   std::vector<std::vector<int>> curves;  //!< polylines of vertex ids
+  //! positions of the curve vertices, parallel to `curves` (so exporters need no mesh)
+  std::vector<std::vector<Vec3>> curve_points;
 };
 
 //! Registers the types above, their serialization and their exporters.
