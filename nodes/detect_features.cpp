@@ -9,7 +9,7 @@
 
 namespace patina {
 
-void finalize_constraints(Constraints& c) {
+void finalize_constraints(Constraints& c, const OMesh& mesh) {
   for (auto& e : c.edges)
     if (e.v0 > e.v1) std::swap(e.v0, e.v1);
   std::stable_sort(c.edges.begin(), c.edges.end(),
@@ -54,6 +54,12 @@ void finalize_constraints(Constraints& c) {
         if (!used[inc[k]]) walk(v, inc[k]);
   for (int i = 0; i < int(c.edges.size()); ++i)
     if (!used[i]) walk(c.edges[i].v0, i);
+  c.curve_points.clear();
+  for (const auto& cu : c.curves) {
+    std::vector<Vec3> pts;
+    for (int v : cu) pts.push_back(mesh.point(OMesh::VertexHandle(v)));
+    c.curve_points.push_back(std::move(pts));
+  }
 }
 
 Constraints detect_features(const TriMesh& tm, const Constraints* extra, const DetectFeaturesParams& p) {
@@ -83,7 +89,7 @@ Constraints detect_features(const TriMesh& tm, const Constraints* extra, const D
     const Vec3 n1 = m.calc_face_normal(m.opposite_face_handle(h));
     if (OpenMesh::dot(n0, n1) < cosmax) c.edges.push_back({a, b, Constraints::Tag::Feature});
   }
-  finalize_constraints(c);
+  finalize_constraints(c, m);
   return c;
 }
 

@@ -18,7 +18,8 @@ Constraints detect_features(const TriMesh& mesh, const Constraints* extra,
                             const DetectFeaturesParams& p = {});
 
 //! Sorts and deduplicates `c.edges` (v0 < v1; the first tag seen wins) and rebuilds
-//! `c.curves` as maximal polylines (closed loops repeat their first vertex at the end).
-void finalize_constraints(Constraints& c);
+//! `c.curves` as maximal polylines (closed loops repeat their first vertex at the end) and
+//! `c.curve_points` from the mesh's vertex positions.
+void finalize_constraints(Constraints& c, const OMesh& mesh);
 
 }  // namespace patina

@@ -102,7 +102,7 @@ Constraints parse_constraints(const TriMesh& tm, const std::string& text, const 
       for (std::size_t k = 0; k + 1 < path.size(); ++k) c.edges.push_back({path[k], path[k + 1], Constraints::Tag::User});
     }
   }
-  finalize_constraints(c);
+  finalize_constraints(c, m);
   return c;
 }
 
