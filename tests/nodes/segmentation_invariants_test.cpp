@@ -1,0 +1,113 @@
+// Issue 3 acceptance on the real meshes: the whole segmentation (smoothed normals -> [features]
+// -> P_N -> samples -> P_S -> cleanup) with test-side checks at every stage.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <set>
+
+#include "nodes/cleanup.h"
+#include "nodes/detect_features.h"
+#include "nodes/normal_cvt.h"
+#include "nodes/sample_regions.h"
+#include "nodes/spatial_cvt.h"
+#include "tests/fixtures/partition_checks.h"
+
+using namespace patina;
+using namespace patina::test;
+
+namespace {
+
+struct Case {
+  const char* file;
+  bool features;
+};
+
+void expect_partition(const TriMesh& m, const Partition& p, const Constraints* c, const char* what) {
+  auto l = check_labels(m, p);
+  EXPECT_TRUE(l.empty()) << what << ": " << l.front();
+  auto k = check_connected(m, p, c);
+  EXPECT_TRUE(k.empty()) << what << ": " << k.front();
+  auto x = check_no_constraint_crossing(m, p, c);
+  EXPECT_TRUE(x.empty()) << what << ": " << x.size() << " crossings, first " << x.front();
+}
+
+class Segmentation : public ::testing::TestWithParam<Case> {};
+
+TEST_P(Segmentation, InvariantsHold) {
+  const Case cs = GetParam();
+  TriMesh m = load_mesh_for_test(data_path(cs.file));
+  const FaceField n = smoothed_normals_for_test(m);
+  Constraints features;
+  const Constraints* c = nullptr;
+  if (cs.features) {
+    features = detect_features(m, nullptr);
+    c = &features;
+  }
+  const Partition pn = normal_cvt(m, n, c);
+  expect_partition(m, pn, c, "P_N");
+  const Generators g = sample_regions(m, pn, c);
+  const Partition ps = spatial_cvt(m, g, pn, c);
+  expect_partition(m, ps, c, "P_S");
+  const CleanupParams cp;
+  const CleanupResult r = cleanup(m, ps, c, cp);
+  const Partition& q = r.partition;
+  expect_partition(m, q, c, "cleaned");
+  RegionRules rr;
+  rr.normal_tol_deg = cp.normal_tol_deg;
+  rr.plane_tol_rel = cp.plane_tol_rel;
+  rr.boundary_c = cp.boundary_c;
+  rr.convex_tol_deg = cp.convex_tol_deg;
+  const auto f1 = check_R1(m, q, rr), f2 = check_R2(m, q), f3 = check_R3(m, q, c, rr);
+  std::set<int> test_side;
+  for (const auto* v : {&f1, &f2, &f3})
+    for (const auto& s : *v) test_side.insert(std::stoi(s.substr(7)));
+  for (int i : test_side)
+    EXPECT_FALSE(r.status[i].ok()) << cs.file << ": region " << i << " fails a test-side check but cleanup passed it";
+  std::printf("RESULT %-24s F=%zu features=%zu P_N=%d seeds=%zu P_S=%d cleaned=%d rounds=%d failing=%d "
+              "(test-side R1 %zu R2 %zu R3 %zu)\n",
+              cs.file, m.num_faces(), features.edges.size(), pn.num_regions, g.seeds.size(), ps.num_regions,
+              q.num_regions, r.rounds, r.failing, f1.size(), f2.size(), f3.size());
+  // regions still failing are reported, and they are few
+  EXPECT_LE(r.failing, std::max(3, q.num_regions / 20));
+  EXPECT_LE(f2.size(), 3u);
+}
+
+INSTANTIATE_TEST_SUITE_P(RealMeshes, Segmentation,
+                         ::testing::Values(Case{"bunny_closed.obj", false}, Case{"bun_zipper.ply", false},
+                                           Case{"fandisk.obj", true}, Case{"demosthenes_lowres.obj", false},
+                                           Case{"spot_triangulated.obj", false}),
+                         [](const auto& info) {
+                           std::string s = info.param.file;
+                           return s.substr(0, s.find('.'));
+                         });
+
+TEST(Segmentation, BunnyCountsAndFandiskThreads) {
+  TriMesh m = load_mesh_for_test(data_path("bunny_closed.obj"));
+  const Partition pn = normal_cvt(m, smoothed_normals_for_test(m), nullptr);
+  EXPECT_GE(pn.num_regions, 10);   // "tens of regions"
+  EXPECT_LT(pn.num_regions, 100);
+  const Partition ps = spatial_cvt(m, sample_regions(m, pn, nullptr), pn, nullptr);
+  EXPECT_GE(ps.num_regions, 60);   // report, Table 1: 155 coarse faces
+  EXPECT_LE(ps.num_regions, 400);
+  std::printf("RESULT bunny_closed P_N=%d P_S=%d\n", pn.num_regions, ps.num_regions);
+
+  TriMesh f = load_mesh_for_test(data_path("fandisk.obj"));
+  const FaceField fn = smoothed_normals_for_test(f);
+  const Constraints c = detect_features(f, nullptr);
+  auto run = [&](int threads) {
+    NormalCvtParams a;
+    a.threads = threads;
+    SampleRegionsParams b;
+    b.threads = threads;
+    SpatialCvtParams s;
+    s.threads = threads;
+    CleanupParams k;
+    k.threads = threads;
+    const Partition pn = normal_cvt(f, fn, &c, a);
+    const Partition ps = spatial_cvt(f, sample_regions(f, pn, &c, b), pn, &c, s);
+    return cleanup(f, ps, &c, k).partition.labels;
+  };
+  EXPECT_EQ(run(1), run(2));
+}
+
+}  // namespace
