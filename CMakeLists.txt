@@ -133,7 +133,7 @@ endif()
 # --- optional comparison with CGAL's Variational Shape Approximation (libcgal-dev) --------
 if(PATINA_BUILD_BENCH)
   find_package(CGAL QUIET)
-  if(CGAL_FOUND)
+  if(CGAL_FOUND AND EXISTS ${CMAKE_SOURCE_DIR}/bench/cgal_vsa_compare.cpp)
     add_executable(cgal_vsa_compare ${CMAKE_SOURCE_DIR}/bench/cgal_vsa_compare.cpp)
     target_link_libraries(cgal_vsa_compare PRIVATE patina_nodes CGAL::CGAL)
     target_compile_definitions(cgal_vsa_compare PRIVATE PATINA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
