@@ -187,18 +187,30 @@ std::string read_file(const std::string& path) {
 }
 
 std::vector<std::string> split_ws(const std::string& line) {
+  // by hand: an istringstream per line costs more than OpenMesh's whole parse
   std::vector<std::string> out;
-  std::istringstream is(line);
-  std::string t;
-  while (is >> t) out.push_back(t);
+  std::size_t i = 0, n = line.size();
+  auto ws = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; };
+  while (i < n) {
+    while (i < n && ws(line[i])) ++i;
+    std::size_t b = i;
+    while (i < n && !ws(line[i])) ++i;
+    if (i > b) out.emplace_back(line, b, i - b);
+  }
   return out;
 }
 
 //! true if the token reads as a number that is not finite (nan, inf, 1e999)
 bool nonfinite_token(const std::string& tok) {
   std::size_t i = (!tok.empty() && (tok[0] == '+' || tok[0] == '-')) ? 1 : 0;
-  std::string rest = lower(tok.substr(i));
-  if (rest.rfind("nan", 0) == 0 || rest.rfind("inf", 0) == 0) return true;
+  if (i >= tok.size()) return false;
+  const char c = char(std::tolower(static_cast<unsigned char>(tok[i])));
+  if (c == 'n' || c == 'i') {
+    std::string rest = lower(tok.substr(i, 3));
+    if (rest == "nan" || rest == "inf") return true;
+  }
+  // only an exponent can overflow to infinity
+  if (tok.find_first_of("eE") == std::string::npos) return false;
   char* end = nullptr;
   double v = std::strtod(tok.c_str(), &end);
   return end == tok.c_str() + tok.size() && !tok.empty() && !std::isfinite(v);
@@ -771,6 +783,17 @@ RawMesh read_raw_mesh(const std::string& path, bool repair_mode) {
         raw.warnings.push_back("material library '" + m + "' named by mtllib was not found next to the OBJ");
     if (!lines.mtllibs.empty()) raw.material_dir = (dir / fs::path(lines.mtllibs.front()).parent_path()).string();
   }
+  if (ext == ".obj") {
+    // OpenMesh also hands OBJ vt to vertices (last one wins at a seam): only corners count
+    raw.vertex_uvs.clear();
+    std::size_t with = 0;
+    for (auto& uv : raw.polygon_uvs) with += !uv.empty();
+    if (with && with < raw.polygons.size()) {
+      raw.warnings.push_back("only " + std::to_string(with) + " of " + std::to_string(raw.polygons.size()) +
+                             " faces have texture coordinates; UVs dropped");
+      raw.polygon_uvs.clear();
+    }
+  }
   if (raw.polygon_uvs.size() < raw.polygons.size() && !raw.polygon_uvs.empty())
     raw.polygon_uvs.resize(raw.polygons.size());
   if (!raw.vertex_colors.empty()) raw.vertex_colors.resize(raw.points.size(), Vec3(1, 1, 1));
@@ -853,13 +876,10 @@ TriMesh build_trimesh(const RawMesh& raw, const LoadMeshOptions& opts, RepairLog
   m.reserve(s.points.size(), s.tris.size() * 3 / 2, s.tris.size());
   for (auto& p : s.points) m.add_vertex(p);
   std::vector<std::array<Vec2, 3>> uv_out;
+  QuietOpenMesh quiet;  // add_face prints to omerr for faces we report ourselves
   for (std::size_t f = 0; f < s.tris.size(); ++f) {
     auto& t = s.tris[f];
-    OMesh::FaceHandle fh;
-    {
-      QuietOpenMesh quiet;
-      fh = m.add_face(OMesh::VertexHandle(t[0]), OMesh::VertexHandle(t[1]), OMesh::VertexHandle(t[2]));
-    }
+    OMesh::FaceHandle fh = m.add_face(OMesh::VertexHandle(t[0]), OMesh::VertexHandle(t[1]), OMesh::VertexHandle(t[2]));
     if (!fh.is_valid()) {
       if (!opts.repair)
         throw InvalidInput(name + ": face " + std::to_string(s.source[f]) + " (vertices " + tri_vertices(t) +
@@ -1131,6 +1151,7 @@ TriMesh make_trimesh(const std::vector<Vec3>& points, const std::vector<std::arr
                          fmt_vec(points[v]));
   out.mesh.reserve(points.size(), faces.size() * 3 / 2, faces.size());
   for (auto& p : points) out.mesh.add_vertex(p);
+  QuietOpenMesh quiet;
   for (std::size_t f = 0; f < faces.size(); ++f) {
     auto& t = faces[f];
     for (int v : t)
@@ -1139,11 +1160,8 @@ TriMesh make_trimesh(const std::vector<Vec3>& points, const std::vector<std::arr
                            " but there are " + std::to_string(nv) + " vertices");
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
       throw InvalidInput("make_trimesh: face " + std::to_string(f) + " (" + tri_vertices(t) + ") repeats a vertex");
-    OMesh::FaceHandle fh;
-    {
-      QuietOpenMesh quiet;
-      fh = out.mesh.add_face(OMesh::VertexHandle(t[0]), OMesh::VertexHandle(t[1]), OMesh::VertexHandle(t[2]));
-    }
+    OMesh::FaceHandle fh =
+        out.mesh.add_face(OMesh::VertexHandle(t[0]), OMesh::VertexHandle(t[1]), OMesh::VertexHandle(t[2]));
     if (!fh.is_valid())
       throw InvalidInput("make_trimesh: face " + std::to_string(f) + " (" + tri_vertices(t) +
                          ") makes the mesh non-manifold or flips orientation (OpenMesh rejected it)");

@@ -549,10 +549,20 @@ TEST(DataMeshesExtra, SpotUVsAndTexture) {
     umin = std::min(umin, uv[0]);
     vmax = std::max(vmax, uv[1]);
   }
-  EXPECT_LE(distinct.size(), 3225u);
-  EXPECT_GT(distinct.size(), 3000u);
+  EXPECT_EQ(distinct.size(), 3225u);
   EXPECT_NEAR(umin, -0.052, 1e-3);
   EXPECT_NEAR(vmax, 1.00065, 1e-5);
+}
+
+TEST(DataMeshesExtra, BlubUVsAndTexture) {
+  LoadMeshOptions o;
+  o.texture = "blub_texture.png";
+  auto m = read_mesh(fixtures::data_path("blub_triangulated.obj"), o);
+  EXPECT_EQ(m.texture.width, 2048);
+  EXPECT_EQ(m.texture.height, 2048);
+  std::set<std::pair<double, double>> distinct;
+  for (auto& uv : m.corner_uvs) distinct.insert({uv[0], uv[1]});
+  EXPECT_EQ(distinct.size(), 7317u);
 }
 
 TEST(DataMeshesExtra, BunZipperUnreferencedVertices) {
