@@ -13,7 +13,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -45,11 +47,13 @@ std::string plural(std::size_t n, const char* one, const char* many) {
 }
 
 //! Silences OpenMesh's log streams for the lifetime of the object (its readers print warnings
-//! for things we report ourselves, with better messages).
+//! for things we report ourselves, with better messages), and holds a process-wide lock: the
+//! streams are global and OpenMesh's reader/writer singletons keep per-call state (the OBJ
+//! reader's path and materials), while the executor runs independent nodes concurrently.
 class QuietOpenMesh {
  public:
   QuietOpenMesh()
-      : err_(omerr().is_enabled()), log_(omlog().is_enabled()), out_(omout().is_enabled()) {
+      : lock_(mutex()), err_(omerr().is_enabled()), log_(omlog().is_enabled()), out_(omout().is_enabled()) {
     omerr().disable();
     omlog().disable();
     omout().disable();
@@ -60,7 +64,15 @@ class QuietOpenMesh {
     if (out_) omout().enable();
   }
 
+  QuietOpenMesh(const QuietOpenMesh&) = delete;
+  QuietOpenMesh& operator=(const QuietOpenMesh&) = delete;
+
  private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
   bool err_, log_, out_;
 };
 
@@ -876,7 +888,9 @@ TriMesh build_trimesh(const RawMesh& raw, const LoadMeshOptions& opts, RepairLog
   m.reserve(s.points.size(), s.tris.size() * 3 / 2, s.tris.size());
   for (auto& p : s.points) m.add_vertex(p);
   std::vector<std::array<Vec2, 3>> uv_out;
-  QuietOpenMesh quiet;  // add_face prints to omerr for faces we report ourselves
+  // add_face prints to omerr for faces repair isolates; without repair none can fail
+  std::optional<QuietOpenMesh> quiet;
+  if (opts.repair) quiet.emplace();
   for (std::size_t f = 0; f < s.tris.size(); ++f) {
     auto& t = s.tris[f];
     OMesh::FaceHandle fh = m.add_face(OMesh::VertexHandle(t[0]), OMesh::VertexHandle(t[1]), OMesh::VertexHandle(t[2]));
@@ -1151,7 +1165,6 @@ TriMesh make_trimesh(const std::vector<Vec3>& points, const std::vector<std::arr
                          fmt_vec(points[v]));
   out.mesh.reserve(points.size(), faces.size() * 3 / 2, faces.size());
   for (auto& p : points) out.mesh.add_vertex(p);
-  QuietOpenMesh quiet;
   for (std::size_t f = 0; f < faces.size(); ++f) {
     auto& t = faces[f];
     for (int v : t)

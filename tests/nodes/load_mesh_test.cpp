@@ -7,7 +7,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <atomic>
 #include <set>
+#include <thread>
 #include <unistd.h>
 
 #include "framework/cache.h"
@@ -405,6 +407,28 @@ TEST(LoadMesh, ObjMaterialTexture) {
   ASSERT_EQ(side.size(), 2u);
   EXPECT_EQ(side[0].filename(), "mat.mtl");
   EXPECT_EQ(side[1].filename(), "tex.png");
+}
+
+TEST(LoadMesh, ConcurrentLoads) {
+  // the executor runs independent load-mesh nodes at the same time; OpenMesh's reader
+  // singletons keep per-call state, so read_mesh serializes them
+  TempDir d;
+  write_image(checker(4, 2), d.file("tex.png"));
+  d.write("mat.mtl", "newmtl m\nmap_Kd tex.png\n");
+  auto textured = d.write("tex.obj", "mtllib mat.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                                     "usemtl m\nf 1/1 2/2 3/3\n");
+  auto plain = fixtures::data_path("bunny_small.obj");
+  std::vector<std::thread> threads;
+  std::atomic<int> bad{0};
+  for (int t = 0; t < 8; ++t)
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 3; ++i) {
+        auto m = read_mesh(t % 2 ? textured : plain);
+        if (t % 2 ? (m.texture.width != 4 || m.num_faces() != 1) : m.num_faces() != 3674) ++bad;
+      }
+    });
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(bad.load(), 0);
 }
 
 TEST(LoadMesh, MissingMaterialIsAWarning) {
