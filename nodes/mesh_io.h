@@ -35,7 +35,7 @@ RawMesh read_raw_mesh(const std::string& path, bool repair);
 struct RepairLog {
   int degenerate_faces_dropped = 0;
   int faces_flipped = 0;
-  int non_manifold_edges_cut = 0;
+  int non_manifold_edges_cut = 0;  //!< edge glues cut: extra faces of non-manifold edges, non-orientable seams
   int vertices_split = 0;        //!< new vertex copies made to separate fans
   int faces_isolated = 0;        //!< last resort: a face given its own vertex copies
   int unreferenced_removed = 0;

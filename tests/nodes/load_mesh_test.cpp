@@ -312,6 +312,38 @@ TEST(LoadMeshRepair, CutsNonManifoldEdge) {
   EXPECT_EQ(l.mesh.face_vertices(1), (std::array<int, 3>{1, 0, 3}));
 }
 
+TEST(LoadMeshRepair, MoebiusStripLoadsWithACut) {
+  // non-orientable: no consistent orientation exists, repair cuts one glue
+  const int n = 12;
+  std::string obj;
+  for (int i = 0; i < n; ++i) {
+    double u = 2 * M_PI * i / n;
+    for (double w : {-0.3, 0.3}) {
+      double r = 1 + w * std::cos(u / 2);
+      obj += "v " + std::to_string(r * std::cos(u)) + " " + std::to_string(r * std::sin(u)) + " " +
+             std::to_string(w * std::sin(u / 2)) + "\n";
+    }
+  }
+  auto a = [](int i) { return 2 * i + 1; };  // OBJ ids
+  auto b = [](int i) { return 2 * i + 2; };
+  auto f = [&](int x, int y, int z) {
+    obj += "f " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(z) + "\n";
+  };
+  for (int i = 0; i + 1 < n; ++i) {
+    f(a(i), b(i), b(i + 1));
+    f(a(i), b(i + 1), a(i + 1));
+  }
+  f(a(n - 1), b(n - 1), a(0));  // the twist: b(n-1) meets a(0)
+  f(a(n - 1), a(0), b(0));
+  TempDir d;
+  auto path = d.write("moebius.obj", obj);
+  EXPECT_THAT(load_error(path), HasSubstr("inconsistent orientation"));
+  auto l = load_mesh_file(path, repairing());
+  EXPECT_EQ(l.mesh.num_faces(), std::size_t(2 * n));
+  EXPECT_GE(l.repairs.non_manifold_edges_cut, 1);
+  for (int t = 0; t < 2 * n; ++t) EXPECT_NEAR(l.mesh.face_normal(t).norm(), 1.0, 1e-9);
+}
+
 TEST(LoadMeshRepair, RemovesUnreferencedOnRequest) {
   TempDir d;
   auto path = d.write("extra.obj", kObjSquare + "v 5 5 5\nf 1 2 3\nf 1 3 4\n");
