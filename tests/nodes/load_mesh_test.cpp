@@ -7,7 +7,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <atomic>
 #include <set>
+#include <thread>
 #include <unistd.h>
 
 #include "framework/cache.h"
@@ -310,6 +312,38 @@ TEST(LoadMeshRepair, CutsNonManifoldEdge) {
   EXPECT_EQ(l.mesh.face_vertices(1), (std::array<int, 3>{1, 0, 3}));
 }
 
+TEST(LoadMeshRepair, MoebiusStripLoadsWithACut) {
+  // non-orientable: no consistent orientation exists, repair cuts one glue
+  const int n = 12;
+  std::string obj;
+  for (int i = 0; i < n; ++i) {
+    double u = 2 * M_PI * i / n;
+    for (double w : {-0.3, 0.3}) {
+      double r = 1 + w * std::cos(u / 2);
+      obj += "v " + std::to_string(r * std::cos(u)) + " " + std::to_string(r * std::sin(u)) + " " +
+             std::to_string(w * std::sin(u / 2)) + "\n";
+    }
+  }
+  auto a = [](int i) { return 2 * i + 1; };  // OBJ ids
+  auto b = [](int i) { return 2 * i + 2; };
+  auto f = [&](int x, int y, int z) {
+    obj += "f " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(z) + "\n";
+  };
+  for (int i = 0; i + 1 < n; ++i) {
+    f(a(i), b(i), b(i + 1));
+    f(a(i), b(i + 1), a(i + 1));
+  }
+  f(a(n - 1), b(n - 1), a(0));  // the twist: b(n-1) meets a(0)
+  f(a(n - 1), a(0), b(0));
+  TempDir d;
+  auto path = d.write("moebius.obj", obj);
+  EXPECT_THAT(load_error(path), HasSubstr("inconsistent orientation"));
+  auto l = load_mesh_file(path, repairing());
+  EXPECT_EQ(l.mesh.num_faces(), std::size_t(2 * n));
+  EXPECT_GE(l.repairs.non_manifold_edges_cut, 1);
+  for (int t = 0; t < 2 * n; ++t) EXPECT_NEAR(l.mesh.face_normal(t).norm(), 1.0, 1e-9);
+}
+
 TEST(LoadMeshRepair, RemovesUnreferencedOnRequest) {
   TempDir d;
   auto path = d.write("extra.obj", kObjSquare + "v 5 5 5\nf 1 2 3\nf 1 3 4\n");
@@ -405,6 +439,28 @@ TEST(LoadMesh, ObjMaterialTexture) {
   ASSERT_EQ(side.size(), 2u);
   EXPECT_EQ(side[0].filename(), "mat.mtl");
   EXPECT_EQ(side[1].filename(), "tex.png");
+}
+
+TEST(LoadMesh, ConcurrentLoads) {
+  // the executor runs independent load-mesh nodes at the same time; OpenMesh's reader
+  // singletons keep per-call state, so read_mesh serializes them
+  TempDir d;
+  write_image(checker(4, 2), d.file("tex.png"));
+  d.write("mat.mtl", "newmtl m\nmap_Kd tex.png\n");
+  auto textured = d.write("tex.obj", "mtllib mat.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                                     "usemtl m\nf 1/1 2/2 3/3\n");
+  auto plain = fixtures::data_path("bunny_small.obj");
+  std::vector<std::thread> threads;
+  std::atomic<int> bad{0};
+  for (int t = 0; t < 8; ++t)
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 3; ++i) {
+        auto m = read_mesh(t % 2 ? textured : plain);
+        if (t % 2 ? (m.texture.width != 4 || m.num_faces() != 1) : m.num_faces() != 3674) ++bad;
+      }
+    });
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(bad.load(), 0);
 }
 
 TEST(LoadMesh, MissingMaterialIsAWarning) {
@@ -549,10 +605,20 @@ TEST(DataMeshesExtra, SpotUVsAndTexture) {
     umin = std::min(umin, uv[0]);
     vmax = std::max(vmax, uv[1]);
   }
-  EXPECT_LE(distinct.size(), 3225u);
-  EXPECT_GT(distinct.size(), 3000u);
+  EXPECT_EQ(distinct.size(), 3225u);
   EXPECT_NEAR(umin, -0.052, 1e-3);
   EXPECT_NEAR(vmax, 1.00065, 1e-5);
+}
+
+TEST(DataMeshesExtra, BlubUVsAndTexture) {
+  LoadMeshOptions o;
+  o.texture = "blub_texture.png";
+  auto m = read_mesh(fixtures::data_path("blub_triangulated.obj"), o);
+  EXPECT_EQ(m.texture.width, 2048);
+  EXPECT_EQ(m.texture.height, 2048);
+  std::set<std::pair<double, double>> distinct;
+  for (auto& uv : m.corner_uvs) distinct.insert({uv[0], uv[1]});
+  EXPECT_EQ(distinct.size(), 7317u);
 }
 
 TEST(DataMeshesExtra, BunZipperUnreferencedVertices) {
