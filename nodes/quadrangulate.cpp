@@ -35,7 +35,8 @@ std::pair<int, int> key(int a, int b) { return {std::min(a, b), std::max(a, b)};
 }  // namespace
 
 std::vector<std::vector<int>> split_polygon(const std::vector<Vec3>& corners,
-                                            const std::function<bool(int, int)>& allowed) {
+                                            const std::function<int(int, int)>& diagonal_class,
+                                            const std::function<void(int, int)>& on_cut) {
   const int n = int(corners.size());
   if (n < 3) throw InvalidInput("quadrangulate: a polygon with " + std::to_string(n) + " corners cannot be split");
   std::vector<int> rest(n);
@@ -43,15 +44,17 @@ std::vector<std::vector<int>> split_polygon(const std::vector<Vec3>& corners,
   std::vector<std::vector<int>> out;
   while (rest.size() > 4) {
     const int m = int(rest.size());
-    int best = -1;
+    int best = -1, best_class = 2;
     double best_s = std::numeric_limits<double>::infinity();
     for (int s = 0; s < m; ++s) {
       const int a = rest[s], b = rest[(s + 1) % m], c = rest[(s + 2) % m], d = rest[(s + 3) % m];
-      if (allowed && !allowed(a, d)) continue;
+      const int cls = diagonal_class ? diagonal_class(a, d) : 0;
+      if (cls < 0) continue;
       const double q = quad_shape_number(corners[a], corners[b], corners[c], corners[d]);
-      if (best < 0 || q < best_s) {
+      if (best < 0 || cls < best_class || (cls == best_class && q < best_s)) {
         best = s;
         best_s = q;
+        best_class = cls;
       }
     }
     if (best < 0)
@@ -60,6 +63,7 @@ std::vector<std::vector<int>> split_polygon(const std::vector<Vec3>& corners,
     std::vector<int> quad(4);
     for (int k = 0; k < 4; ++k) quad[k] = rest[(best + k) % m];
     out.push_back(quad);
+    if (on_cut) on_cut(quad[0], quad[3]);
     // drop the two corners strictly inside the cut
     std::vector<int> next;
     for (int k = 0; k < m; ++k)
@@ -84,16 +88,30 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
     int face, i, j;
   };
   std::map<std::pair<int, int>, Diagonal> diagonals;
+  if (params.max_valence < 3)
+    throw InvalidInput("quadrangulate: max_valence must be >= 3, got " + std::to_string(params.max_valence));
+  std::vector<int> valence(ncv, 0);  // of M_Q, which M_H0's corner vertices inherit
+  for (const auto& e : coarse.edges) {
+    valence[e.v0]++;
+    valence[e.v1]++;
+  }
   for (int f = 0; f < int(coarse.faces.size()); ++f) {
     const auto& F = coarse.faces[f];
     std::vector<Vec3> pts;
     for (int v : F) pts.push_back(coarse.points[v]);
     std::vector<std::vector<int>> parts;
     try {
-      parts = split_polygon(pts, [&](int i, int j) {
-        const auto k = key(F[i], F[j]);
-        return !coarse_edge.count(k) && !diagonals.count(k);
-      });
+      parts = split_polygon(
+          pts,
+          [&](int i, int j) {
+            const auto k = key(F[i], F[j]);
+            if (coarse_edge.count(k) || diagonals.count(k)) return -1;
+            return std::max(valence[F[i]], valence[F[j]]) + 1 > params.max_valence ? 1 : 0;
+          },
+          [&](int i, int j) {
+            valence[F[i]]++;
+            valence[F[j]]++;
+          });
     } catch (const InvalidInput& e) {
       throw InvalidInput(std::string(e.what()) + " (coarse face " + std::to_string(f) + ", region " +
                          std::to_string(f < int(coarse.face_region.size()) ? coarse.face_region[f] : -1) +
@@ -230,10 +248,13 @@ NodeSpec make_quadrangulate_spec() {
   s.inputs = {{"coarse", "PolyMesh", "M_B from extract"}};
   s.outputs = {{"quads", "QuadMesh", "M_H0 with shape numbers, valences, coarse face per quad, vertex locations on M_B"}};
   s.params = {ParamSpec::boolean("creases", d.creases,
-                                 "sharp (constraint) coarse edges become infinitely sharp Catmull-Clark creases")};
+                                 "sharp (constraint) coarse edges become infinitely sharp Catmull-Clark creases"),
+              ParamSpec::integer("max_valence", d.max_valence, 3, 1000,
+                                 "a cut that would raise an M_H0 corner above this valence is taken only when no other cut is left")};
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
     QuadrangulateParams p;
     p.creases = ps.get_bool("creases");
+    p.max_valence = int(ps.get_int("max_valence"));
     auto out = std::make_shared<QuadMesh>(quadrangulate(in.get<PolyMesh>("coarse"), p));
     int regular = 0;
     for (int v : out->valences) regular += v == 4;

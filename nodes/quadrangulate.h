@@ -18,7 +18,8 @@
 namespace patina {
 
 struct QuadrangulateParams {
-  bool creases = true;  // sharp (constraint) coarse edges become infinitely sharp creases
+  bool creases = true;   // sharp (constraint) coarse edges become infinitely sharp creases
+  int max_valence = 9;   // a cut that would raise a vertex above this valence is taken only when no other is left, [3, 1000]
 };
 
 QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params = {});
@@ -27,10 +28,13 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
 NodeSpec make_quadrangulate_spec();
 
 //! The greedy split of one polygon (corners in order) into quads (and one triangle when the
-//! count is odd). `allowed(i, j)`, if given, says whether a diagonal between local corners i
-//! and j may be cut. Returns local corner index lists, each in the polygon's orientation.
-//! \throw InvalidInput when n < 3 or no allowed diagonal exists.
+//! count is odd). `diagonal_class(i, j)`, if given, classifies a diagonal between local corners
+//! i and j: 0 free, 1 avoided (taken only when every free cut is gone), -1 forbidden; the best
+//! (lowest shape number) cut of the best class is taken and reported to `on_cut(i, j)`.
+//! Returns local corner index lists, each in the polygon's orientation.
+//! \throw InvalidInput when n < 3 or every cut is forbidden.
 std::vector<std::vector<int>> split_polygon(const std::vector<Vec3>& corners,
-                                            const std::function<bool(int, int)>& allowed = {});
+                                            const std::function<int(int, int)>& diagonal_class = {},
+                                            const std::function<void(int, int)>& on_cut = {});
 
 }  // namespace patina

@@ -7,6 +7,7 @@
 #include "framework/errors.h"
 #include "nodes/extract.h"
 #include "tests/fixtures/domain_fixtures.h"
+#include "tests/fixtures/meshes.h"
 
 using namespace patina;
 using namespace patina::testing;
@@ -259,7 +260,7 @@ TEST(Extract, RealMeshesWithVoronoiPartitions) {
                  Case{"blub_triangulated.obj", 60},
                  Case{"spot_triangulated.obj", 60}}) {
     SCOPED_TRACE(c.file);
-    TriMesh t = dom_load(std::string(PATINA_SOURCE_DIR) + "/data/" + c.file);
+    const TriMesh& t = fixtures::data_mesh(c.file);  // read_mesh, as load-mesh does
     Partition p = dom_label_voronoi(t, c.regions);
     ExtractStats st;
     PolyMesh m = run(t, p, st);

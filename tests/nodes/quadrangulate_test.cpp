@@ -14,6 +14,7 @@
 #include "nodes/quadrangulate.h"
 #include "nodes/register.h"
 #include "tests/fixtures/domain_fixtures.h"
+#include "tests/fixtures/meshes.h"
 
 using namespace patina;
 using namespace patina::testing;
@@ -189,7 +190,7 @@ TEST(Quadrangulate, OpenMeshKeepsItsBoundary) {
 }
 
 TEST(Quadrangulate, ClosedBunnyIsMostlyRegular) {
-  TriMesh t = dom_load(std::string(PATINA_SOURCE_DIR) + "/data/bunny_closed.obj");
+  const TriMesh& t = fixtures::data_mesh("bunny_closed.obj");
   PolyMesh c = extract_coarse_mesh(t, dom_label_voronoi(t, 150));
   QuadMesh q = quadrangulate(c);
   expect_valid(c, q, true);
@@ -203,6 +204,13 @@ TEST(Quadrangulate, ClosedBunnyIsMostlyRegular) {
   EXPECT_GE(double(regular) / q.points.size(), 0.70);
   EXPECT_EQ(high, 0);
   EXPECT_LT(s[s.size() / 2], 1.5);
+  // the valence cap only steers cuts away from busy corners
+  QuadrangulateParams low;
+  low.max_valence = 5;
+  QuadMesh q5 = quadrangulate(c, low);
+  expect_valid(c, q5, true);
+  EXPECT_LE(*std::max_element(q5.valences.begin(), q5.valences.end()),
+            *std::max_element(q.valences.begin(), q.valences.end()));
 }
 
 TEST(Quadrangulate, RejectsBrokenCoarseMesh) {

@@ -1,5 +1,8 @@
 #include <cmath>
 #include <limits>
+#include <utility>
+
+#include "framework/errors.h"
 
 #include <gtest/gtest.h>
 
@@ -62,6 +65,26 @@ TEST(SplitPolygon, GreedyPicksTheSquarestQuad) {
   ASSERT_EQ(parts.size(), 2u);
   for (const auto& p : parts)
     EXPECT_NEAR(quad_shape_number(pts[p[0]], pts[p[1]], pts[p[2]], pts[p[3]]), 1.0, 1e-12);
+}
+
+static std::pair<int, int> mm(int a, int b) { return {std::min(a, b), std::max(a, b)}; }
+
+TEST(SplitPolygon, AvoidedAndForbiddenDiagonals) {
+  std::vector<Vec3> pts = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 1, 0}, {0, 1, 0}};
+  // the two squares cut along 1-4; avoiding that diagonal forces a 0-3 or 2-5 cut (worse shape)
+  std::vector<std::pair<int, int>> cuts;
+  auto parts = split_polygon(
+      pts, [](int i, int j) { return mm(i, j) == mm(1, 4) ? 1 : 0; },
+      [&](int i, int j) { cuts.push_back(mm(i, j)); });
+  ASSERT_EQ(cuts.size(), 1u);
+  EXPECT_NE(cuts[0], mm(1, 4));
+  // avoided is still taken when it is all that is left; forbidden never
+  cuts.clear();
+  split_polygon(pts, [](int i, int j) { return mm(i, j) == mm(1, 4) ? 1 : -1; },
+                [&](int i, int j) { cuts.push_back(mm(i, j)); });
+  ASSERT_EQ(cuts.size(), 1u);
+  EXPECT_EQ(cuts[0], mm(1, 4));
+  EXPECT_THROW(split_polygon(pts, [](int, int) { return -1; }), InvalidInput);
 }
 
 TEST(SplitPolygon, RejectsDegenerateInput) {
