@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <map>
 #include <set>
 #include <string>
 
@@ -330,3 +331,53 @@ TEST(Extract, RejectsBadPartitions) {
     EXPECT_NE(error_of(t, p, &c).find("is not an edge of the mesh"), std::string::npos);
   }
 }
+
+// The segmentation's own P_S (normal-cvt -> sample-regions -> spatial-cvt -> cleanup) on every
+// mesh in data/, once the seg module is on the branch. Raw face normals stand in for
+// smooth-normals so that only the segmentation kernels are needed.
+#if __has_include("nodes/cleanup.h") && __has_include("nodes/spatial_cvt.h") && \
+    __has_include("nodes/sample_regions.h") && __has_include("nodes/normal_cvt.h")
+#include "nodes/cleanup.h"
+#include "nodes/normal_cvt.h"
+#include "nodes/quadrangulate.h"
+#include "nodes/sample_regions.h"
+#include "nodes/spatial_cvt.h"
+
+TEST(Extract, SegmentationPartitionsOfEveryMesh) {
+  for (const char* file : {"bunny_small.obj", "bunny_closed.obj", "bun_zipper.ply", "fandisk.obj",
+                           "demosthenes_lowres.obj", "blub_triangulated.obj", "spot_triangulated.obj"}) {
+    SCOPED_TRACE(file);
+    const TriMesh& t = fixtures::data_mesh(file);
+    FaceField n;
+    for (int f = 0; f < int(t.num_faces()); ++f) n.values.push_back(t.face_normal(f));
+    const Partition pn = normal_cvt(t, n, nullptr);
+    const Partition ps = spatial_cvt(t, sample_regions(t, pn, nullptr), pn, nullptr);
+    const Partition p = cleanup(t, ps, nullptr).partition;
+    ExtractStats st;
+    PolyMesh m = run(t, p, st);
+    QuadMesh q = quadrangulate(m);
+    // all quads (by type), manifold and closed where the input is: each edge in 2 quads
+    std::map<std::pair<int, int>, int> uses;
+    for (const auto& f : q.faces)
+      for (int k = 0; k < 4; ++k) uses[std::minmax(f[k], f[(k + 1) % 4])]++;
+    int open = 0;
+    for (const auto& [e, c] : uses) {
+      EXPECT_LE(c, 2);
+      open += c == 1;
+    }
+    if (st.input_boundary_loops == 0) EXPECT_EQ(open, 0);
+    if (std::string(file) == "bunny_closed.obj") {
+      int regular = 0, high = 0;
+      for (int v : q.valences) {
+        regular += v == 4;
+        high += v >= 10;
+      }
+      std::vector<double> s = q.shape_numbers;
+      std::nth_element(s.begin(), s.begin() + s.size() / 2, s.end());
+      EXPECT_GE(double(regular) / q.points.size(), 0.70);
+      EXPECT_EQ(high, 0);
+      EXPECT_LT(s[s.size() / 2], 1.5);
+    }
+  }
+}
+#endif
