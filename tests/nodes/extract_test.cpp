@@ -6,7 +6,12 @@
 #include <gtest/gtest.h>
 
 #include "framework/errors.h"
+#include "nodes/cleanup.h"
 #include "nodes/extract.h"
+#include "nodes/normal_cvt.h"
+#include "nodes/quadrangulate.h"
+#include "nodes/sample_regions.h"
+#include "nodes/spatial_cvt.h"
 #include "tests/fixtures/domain_fixtures.h"
 #include "tests/fixtures/meshes.h"
 
@@ -333,16 +338,7 @@ TEST(Extract, RejectsBadPartitions) {
 }
 
 // The segmentation's own P_S (normal-cvt -> sample-regions -> spatial-cvt -> cleanup) on every
-// mesh in data/, once the seg module is on the branch. Raw face normals stand in for
-// smooth-normals so that only the segmentation kernels are needed.
-#if __has_include("nodes/cleanup.h") && __has_include("nodes/spatial_cvt.h") && \
-    __has_include("nodes/sample_regions.h") && __has_include("nodes/normal_cvt.h")
-#include "nodes/cleanup.h"
-#include "nodes/normal_cvt.h"
-#include "nodes/quadrangulate.h"
-#include "nodes/sample_regions.h"
-#include "nodes/spatial_cvt.h"
-
+// mesh in data/ (raw face normals stand in for smooth-normals).
 TEST(Extract, SegmentationPartitionsOfEveryMesh) {
   for (const char* file : {"bunny_small.obj", "bunny_closed.obj", "bun_zipper.ply", "fandisk.obj",
                            "demosthenes_lowres.obj", "blub_triangulated.obj", "spot_triangulated.obj"}) {
@@ -380,4 +376,3 @@ TEST(Extract, SegmentationPartitionsOfEveryMesh) {
     }
   }
 }
-#endif
