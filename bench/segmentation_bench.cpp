@@ -1,0 +1,152 @@
+// Segmentation timings (issue 3): each node on the closed bunny (60K faces) and on a
+// ~1M-face mesh made by two Loop subdivision steps of it (OpenMesh LoopT), 2 cores.
+//   ./build/segmentation_bench                       # all
+//   ./build/segmentation_bench --benchmark_filter=Million   # peak RSS of the 1M run alone
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
+
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <memory>
+
+#include "nodes/cleanup.h"
+#include "nodes/normal_cvt.h"
+#include "nodes/partition_util.h"
+#include "nodes/sample_regions.h"
+#include "nodes/spatial_cvt.h"
+
+using namespace patina;
+
+namespace {
+
+TriMesh load(const std::string& name, int loop_steps) {
+  TriMesh t;
+  OpenMesh::IO::Options opt;
+  if (!OpenMesh::IO::read_mesh(t.mesh, std::string(PATINA_SOURCE_DIR) + "/data/" + name, opt)) std::abort();
+  if (loop_steps > 0) {
+    OpenMesh::Subdivider::Uniform::LoopT<OMesh> loop;
+    loop.attach(t.mesh);
+    loop(loop_steps);
+    loop.detach();
+  }
+  t.mesh.request_face_normals();
+  t.mesh.update_face_normals();
+  return t;
+}
+
+// stand-in for smooth-normals (10 passes of area-weighted averaging over edge neighbours)
+FaceField smooth(const TriMesh& m) {
+  const FaceGeometry g = face_geometry(m.mesh);
+  const FaceAdjacency a = face_adjacency(m.mesh, nullptr);
+  std::vector<Vec3> n = g.normal, next(n.size());
+  for (int it = 0; it < 10; ++it) {
+    for (int f = 0; f < a.num_faces; ++f) {
+      Vec3 s = g.area[f] * n[f];
+      for (int k = 0; k < 3; ++k)
+        if (a.nbr[3 * f + k] >= 0) s += g.area[a.nbr[3 * f + k]] * n[a.nbr[3 * f + k]];
+      next[f] = s.norm() > 0 ? s.normalized() : n[f];
+    }
+    n.swap(next);
+  }
+  FaceField ff;
+  ff.values = n;
+  return ff;
+}
+
+struct Data {
+  TriMesh mesh;
+  FaceField normals;
+  Partition pn, ps;
+  Generators gens;
+};
+
+Data& data(int which) {
+  static std::unique_ptr<Data> d[2];
+  if (!d[which]) {
+    d[which] = std::make_unique<Data>();
+    d[which]->mesh = load("bunny_closed.obj", which == 0 ? 0 : 2);
+    d[which]->normals = smooth(d[which]->mesh);
+    d[which]->pn = normal_cvt(d[which]->mesh, d[which]->normals, nullptr);
+    d[which]->gens = sample_regions(d[which]->mesh, d[which]->pn, nullptr);
+    d[which]->ps = spatial_cvt(d[which]->mesh, d[which]->gens, d[which]->pn, nullptr);
+  }
+  return *d[which];
+}
+
+void counters(benchmark::State& st, const Data& d) {
+  st.counters["faces"] = double(d.mesh.num_faces());
+  st.counters["P_N"] = d.pn.num_regions;
+  st.counters["P_S"] = d.ps.num_regions;
+  rusage ru;
+  getrusage(RUSAGE_SELF, &ru);
+  st.counters["peak_MiB"] = double(ru.ru_maxrss) / 1024.0;
+}
+
+void NormalCvt(benchmark::State& st) {
+  Data& d = data(int(st.range(0)));
+  for (auto _ : st) benchmark::DoNotOptimize(normal_cvt(d.mesh, d.normals, nullptr));
+  counters(st, d);
+}
+void SampleRegions(benchmark::State& st) {
+  Data& d = data(int(st.range(0)));
+  for (auto _ : st) benchmark::DoNotOptimize(sample_regions(d.mesh, d.pn, nullptr));
+  counters(st, d);
+}
+void SpatialCvt(benchmark::State& st) {
+  Data& d = data(int(st.range(0)));
+  for (auto _ : st) benchmark::DoNotOptimize(spatial_cvt(d.mesh, d.gens, d.pn, nullptr));
+  counters(st, d);
+}
+void Cleanup(benchmark::State& st) {
+  Data& d = data(int(st.range(0)));
+  int regions = 0, failing = 0;
+  for (auto _ : st) {
+    CleanupResult r = cleanup(d.mesh, d.ps, nullptr);
+    regions = r.partition.num_regions;
+    failing = r.failing;
+  }
+  counters(st, d);
+  st.counters["cleaned"] = regions;
+  st.counters["failing"] = failing;
+}
+// normal-cvt -> sample-regions -> spatial-cvt (the P_S pipeline, without normals smoothing)
+void SegmentationPS(benchmark::State& st) {
+  Data& d = data(int(st.range(0)));
+  for (auto _ : st) {
+    Partition pn = normal_cvt(d.mesh, d.normals, nullptr);
+    Generators g = sample_regions(d.mesh, pn, nullptr);
+    benchmark::DoNotOptimize(spatial_cvt(d.mesh, g, pn, nullptr));
+  }
+  counters(st, d);
+}
+// ... plus cleanup
+void SegmentationAll(benchmark::State& st) {
+  Data& d = data(int(st.range(0)));
+  for (auto _ : st) {
+    Partition pn = normal_cvt(d.mesh, d.normals, nullptr);
+    Generators g = sample_regions(d.mesh, pn, nullptr);
+    Partition ps = spatial_cvt(d.mesh, g, pn, nullptr);
+    benchmark::DoNotOptimize(cleanup(d.mesh, ps, nullptr));
+  }
+  counters(st, d);
+}
+
+}  // namespace
+
+#define BUNNY(f) BENCHMARK(f)->Name(#f "/bunny")->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2)
+#define MILLION(f) BENCHMARK(f)->Name(#f "/Million")->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)
+BUNNY(NormalCvt);
+BUNNY(SampleRegions);
+BUNNY(SpatialCvt);
+BUNNY(Cleanup);
+BUNNY(SegmentationPS);
+BUNNY(SegmentationAll);
+MILLION(NormalCvt);
+MILLION(SampleRegions);
+MILLION(SpatialCvt);
+MILLION(Cleanup);
+MILLION(SegmentationPS);
+MILLION(SegmentationAll);
+
+BENCHMARK_MAIN();
