@@ -195,6 +195,11 @@ void write_constraints(const Constraints& c, BinaryWriter& w) {
   }
   w.u64(c.curves.size());
   for (auto& curve : c.curves) w.vec(curve);
+  w.u64(c.curve_points.size());
+  for (auto& pts : c.curve_points) {
+    w.u64(pts.size());
+    for (auto& q : pts) w.f64(q[0]), w.f64(q[1]), w.f64(q[2]);
+  }
 }
 
 ValuePtr read_constraints(BinaryReader& r) {
@@ -213,6 +218,15 @@ ValuePtr read_constraints(BinaryReader& r) {
   if (nc > (1u << 30)) throw IoError("corrupt Constraints entry: curve count");
   c->curves.resize(nc);
   for (auto& curve : c->curves) curve = r.vec<int>();
+  auto np = r.u64();
+  if (np > (1u << 30)) throw IoError("corrupt Constraints entry: curve point lists");
+  c->curve_points.resize(np);
+  for (auto& pts : c->curve_points) {
+    auto k = r.u64();
+    if (k > (1u << 30)) throw IoError("corrupt Constraints entry: curve point count");
+    pts.resize(k);
+    for (auto& q : pts) q[0] = r.f64(), q[1] = r.f64(), q[2] = r.f64();
+  }
   return c;
 }
 
@@ -275,7 +289,7 @@ void register_types(Registry& registry) {
   registry.add_type({Generators::kTypeName, 1, "CVT generator seeds (face, region, point)",
                      [](const Value& v, BinaryWriter& w) { write_generators(value_as<Generators>(v), w); },
                      read_generators});
-  registry.add_type({Constraints::kTypeName, 1, "tagged feature edges and their polylines",
+  registry.add_type({Constraints::kTypeName, 2, "tagged feature edges and their polylines",
                      [](const Value& v, BinaryWriter& w) { write_constraints(value_as<Constraints>(v), w); },
                      read_constraints});
 
