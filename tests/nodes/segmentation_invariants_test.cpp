@@ -111,3 +111,73 @@ TEST(Segmentation, BunnyCountsAndFandiskThreads) {
 }
 
 }  // namespace
+
+// --- through the framework: cache keys and an end-to-end run --------------------------------
+#include "framework/cache.h"
+#include "framework/executor.h"
+#include "framework/graph.h"
+#include "nodes/register.h"
+
+namespace {
+
+std::string seg_graph(const std::string& pn_params, const std::string& sr_params, const std::string& cl_params) {
+  return "inputs:\n  mesh: " + data_path("bunny_small.obj") +
+         "\nnodes:\n"
+         "  load: {type: load-mesh, in: {path: inputs.mesh}}\n"
+         "  normals: {type: smooth-normals, in: {mesh: load.mesh}}\n"
+         "  features: {type: detect-features, in: {mesh: load.mesh}, params: {angle_deg: 80}}\n"
+         "  pn: {type: normal-cvt, in: {mesh: load.mesh, normals: normals.normals, constraints: features.constraints}, params: {" +
+         pn_params +
+         "}}\n"
+         "  seeds: {type: sample-regions, in: {mesh: load.mesh, partition: pn.partition}, params: {" + sr_params +
+         "}}\n"
+         "  ps: {type: spatial-cvt, in: {mesh: load.mesh, generators: seeds.generators, partition: pn.partition}}\n"
+         "  clean: {type: cleanup, in: {mesh: load.mesh, partition: ps.partition}, params: {" + cl_params +
+         "}}\n";
+}
+
+}  // namespace
+
+TEST(SegmentationGraph, CacheKeys) {
+  Registry reg;
+  register_all(reg);
+  Cache cache(::testing::TempDir() + "/seg-cache-keys");
+  auto keys = [&](const std::string& a, const std::string& b, const std::string& c) {
+    return Executor(reg, cache).keys(load_graph_text(seg_graph(a, b, c), "seg.yaml", ::testing::TempDir(), reg));
+  };
+  const auto k0 = keys("", "", "");
+  const auto k1 = keys("max_iterations: 20", "", "");
+  EXPECT_NE(k0.at("pn"), k1.at("pn"));
+  EXPECT_NE(k0.at("clean"), k1.at("clean"));  // downstream follows
+  EXPECT_EQ(k0.at("pn"), keys("threads: 1", "", "").at("pn"));
+  EXPECT_EQ(k0.at("pn"), keys("max_iterations: 50", "", "").at("pn"));  // the default spelled out
+  const auto k2 = keys("", "seed: 9", "");
+  EXPECT_EQ(k0.at("pn"), k2.at("pn"));
+  EXPECT_NE(k0.at("seeds"), k2.at("seeds"));
+  EXPECT_EQ(k0.at("seeds"), keys("", "threads: 2", "").at("seeds"));
+  EXPECT_NE(k0.at("clean"), keys("", "", "plane_tol_rel: 0.1").at("clean"));
+  EXPECT_EQ(k0.at("clean"), keys("", "", "threads: 1").at("clean"));
+}
+
+TEST(SegmentationGraph, RunsEndToEndWithOneAndTwoThreads) {
+  Registry reg;
+  register_all(reg);
+  Cache cache(::testing::TempDir() + "/seg-cache-run");
+  auto run = [&](int threads) {
+    Graph g = load_graph_text(seg_graph("", "", ""), "seg.yaml", ::testing::TempDir(), reg);
+    ExecOptions o;
+    o.threads = threads;
+    o.progress = o.summary = false;
+    RunReport r = Executor(reg, cache).run(g, o);
+    EXPECT_TRUE(r.ok());
+    return r;
+  };
+  RunReport a = run(1);
+  const auto& part = value_as<Partition>(*a.values.at("clean").at("partition"));
+  const auto& report = value_as<Metrics>(*a.values.at("clean").at("report"));
+  EXPECT_EQ(report.data["regions"].get<int>(), part.num_regions);
+  EXPECT_EQ(report.data["table"].size(), std::size_t(part.num_regions));
+  cache.clear();
+  RunReport b = run(2);
+  EXPECT_EQ(part.labels, value_as<Partition>(*b.values.at("clean").at("partition")).labels);
+}
