@@ -1,0 +1,39 @@
+#pragma once
+//! Internal to viewer/: builds the VTK scene of one ViewItem (actors, renderers, camera), shared
+//! by the interactive window, the offscreen screenshots and picking.
+#include <string>
+#include <vector>
+
+#include <vtkActor.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+#include <vtkTextActor.h>
+
+#include "viewer/viewer.h"
+
+namespace patina::viewer {
+
+struct Scene {
+  vtkSmartPointer<vtkRenderer> main;   //!< the value
+  vtkSmartPointer<vtkRenderer> side;   //!< companion (edit before) or texture image; may be null
+  double main_viewport[4] = {0, 0, 1, 1};
+  double side_viewport[4] = {0, 0, 0, 0};
+  vtkSmartPointer<vtkActor> surface;   //!< the pickable main surface (cell id = face id); may be null
+  vtkSmartPointer<vtkTextActor> info;  //!< pick info / help text
+  std::string mode;                    //!< the resolved color mode
+  int level = -1, num_levels = 0;      //!< MultiresSurface level shown, and how many there are
+};
+
+//! \throw InvalidInput (unknown mode, missing mesh, sizes that do not match)
+Scene build_scene(const ViewItem& item, const ViewOptions& options);
+//! places the camera of `renderer` for front|back|left|right|top|bottom|iso and fits the scene
+void apply_view(vtkRenderer* renderer, const std::string& view);
+//! a window of options.width x options.height holding the scene's renderers
+vtkSmartPointer<vtkRenderWindow> make_window(const Scene& scene, const ViewOptions& options, bool offscreen);
+//! replaces the renderers of `win` by the scene's and sizes it
+void attach(vtkRenderWindow* win, const Scene& scene, const ViewOptions& options);
+//! checks width/height/view/edges and throws InvalidInput naming the bad value
+void validate(const ViewOptions& options);
+
+}  // namespace patina::viewer
