@@ -105,10 +105,11 @@ std::vector<std::array<double, 4>> shape_map(double max) {
 }
 
 std::vector<std::array<double, 4>> heat_map(double max) {
+  // starts light so the shape stays readable where the error is small
   max = std::max(max, 1e-300);
-  return {{0.0, 0.05, 0.10, 0.45},     {0.25 * max, 0.10, 0.50, 0.90},
-          {0.5 * max, 0.30, 0.85, 0.80}, {0.75 * max, 0.98, 0.85, 0.20},
-          {max, 0.80, 0.08, 0.06}};
+  return {{0.0, 0.88, 0.90, 0.95},        {0.25 * max, 0.99, 0.87, 0.42},
+          {0.5 * max, 0.98, 0.58, 0.18},  {0.75 * max, 0.86, 0.22, 0.12},
+          {max, 0.50, 0.02, 0.15}};
 }
 
 namespace {

@@ -30,7 +30,7 @@ std::vector<Rgb> region_colors(const std::vector<std::vector<int>>& adjacency);
 Rgb shape_color(double shape_number, double max);
 //! the control points of the shape-number map over [1, max]: (value, r, g, b in [0, 1])
 std::vector<std::array<double, 4>> shape_map(double max);
-//! heat map over [0, max]: dark blue, cyan, yellow, red (value, r, g, b in [0, 1])
+//! heat map over [0, max]: light gray-blue, yellow, orange, red, dark red (value, r, g, b in [0, 1])
 std::vector<std::array<double, 4>> heat_map(double max);
 //! unit vector -> RGB ((n + 1) / 2)
 Rgb normal_color(const Vec3& n);

@@ -243,11 +243,12 @@ class Builder {
       bar->SetTitle(bar_title.c_str());
       bar->SetNumberOfLabels(5);
       bar->SetLabelFormat("%.3g");
-      bar->SetMaximumWidthInPixels(std::max(60, o_.width / 14));
+      bar->SetMaximumWidthInPixels(std::max(80, o_.width / 9));
       bar->SetMaximumHeightInPixels(std::max(120, o_.height / 2));
       bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-      bar->GetPositionCoordinate()->SetValue(0.88, 0.25);
-      bar->SetWidth(0.1);
+      bar->GetPositionCoordinate()->SetValue(0.86, 0.25);
+      bar->SetWidth(0.13);
+      bar->SetBarRatio(0.25);
       bar->SetHeight(0.5);
       for (auto* tp : {bar->GetTitleTextProperty(), bar->GetLabelTextProperty()}) {
         tp->SetColor(kTextColor[0], kTextColor[1], kTextColor[2]);
@@ -567,7 +568,7 @@ class Builder {
       else if (r >= 0 && r < static_cast<int>(rc.size())) colors[i] = rc[r];
       else colors[i] = pal[static_cast<std::size_t>(std::max(r, 0)) % pal.size()];
     }
-    spheres(centers, colors, 0.008 * diag);
+    spheres(centers, colors, 0.011 * diag);
   }
 
   void constraints(const Constraints& c) {
@@ -772,28 +773,10 @@ class Builder {
     scene_.info->GetTextProperty()->SetFontSize(std::max(10, o_.height / 55));
     scene_.main->AddActor2D(scene_.info);
 
-    if (flat_main_) {
-      scene_.main->GetActiveCamera()->ParallelProjectionOn();
-      apply_view(scene_.main, "front");
-    } else {
-      apply_view(scene_.main, o_.view);
-    }
-    if (scene_.side) {
-      if (share_camera_) {
-        scene_.side->SetActiveCamera(scene_.main->GetActiveCamera());
-        // fit both: reset on the union of the two scenes' bounds
-        double a[6], b[6];
-        scene_.main->ComputeVisiblePropBounds(a);
-        scene_.side->ComputeVisiblePropBounds(b);
-        double u[6] = {std::min(a[0], b[0]), std::max(a[1], b[1]), std::min(a[2], b[2]),
-                       std::max(a[3], b[3]), std::min(a[4], b[4]), std::max(a[5], b[5])};
-        scene_.main->ResetCamera(u);
-        scene_.main->GetActiveCamera()->Zoom(1.25);
-      } else {
-        scene_.side->GetActiveCamera()->ParallelProjectionOn();
-        apply_view(scene_.side, "front");
-      }
-    }
+    scene_.view = flat_main_ ? "front" : o_.view;
+    if (flat_main_) scene_.main->GetActiveCamera()->ParallelProjectionOn();
+    scene_.share_camera = scene_.side && share_camera_;
+    if (scene_.side && !share_camera_) scene_.side->GetActiveCamera()->ParallelProjectionOn();
   }
 
   const ViewItem& item_;
@@ -822,7 +805,7 @@ void validate(const ViewOptions& o) {
   }
 }
 
-void apply_view(vtkRenderer* r, const std::string& view) {
+void apply_view(vtkRenderer* r, const std::string& view, const double* bounds) {
   auto* cam = r->GetActiveCamera();
   // front looks down -Z with +Y up (the bunny's and most scans' convention)
   double dir[3] = {0, 0, 1}, up[3] = {0, 1, 0};
@@ -835,12 +818,83 @@ void apply_view(vtkRenderer* r, const std::string& view) {
   cam->SetFocalPoint(0, 0, 0);
   cam->SetPosition(dir[0], dir[1], dir[2]);
   cam->SetViewUp(up[0], up[1], up[2]);
-  r->ResetCamera();
-  cam->Zoom(1.3);
-  r->ResetCameraClippingRange();
+  if (bounds) r->ResetCamera(const_cast<double*>(bounds));
+  else r->ResetCamera();
+  fit(r, 0.86, bounds);
 }
 
-void attach(vtkRenderWindow* win, const Scene& scene, const ViewOptions& o) {
+void fit(vtkRenderer* r, double fill, const double* bounds) {
+  // ResetCamera fits the bounding sphere, which leaves flat or long models small: zoom until
+  // the projected bounding box fills `fill` of the viewport, centred
+  double b[6];
+  if (bounds) std::copy(bounds, bounds + 6, b);
+  else r->ComputeVisiblePropBounds(b);
+  if (!(b[1] >= b[0])) return;
+  auto* cam = r->GetActiveCamera();
+  for (int iter = 0; iter < 3; ++iter) {
+    r->ResetCameraClippingRange(b);
+    double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+    for (int c = 0; c < 8; ++c) {
+      double x = b[c & 1], y = b[2 + ((c >> 1) & 1)], z = b[4 + ((c >> 2) & 1)];
+      r->WorldToView(x, y, z);
+      lo[0] = std::min(lo[0], x), hi[0] = std::max(hi[0], x);
+      lo[1] = std::min(lo[1], y), hi[1] = std::max(hi[1], y);
+    }
+    double extent = std::max(hi[0] - lo[0], hi[1] - lo[1]) / 2;
+    if (!(extent > 1e-9)) return;
+    // pan so the box is centred (view coords are [-1, 1] across the viewport)
+    double cx = 0.5 * (lo[0] + hi[0]), cy = 0.5 * (lo[1] + hi[1]);
+    double fp[3], pos[3];
+    cam->GetFocalPoint(fp);
+    cam->GetPosition(pos);
+    double center[3] = {0, 0, 0};
+    r->SetViewPoint(cx, cy, 0);
+    r->ViewToWorld();
+    double w[4];
+    r->GetWorldPoint(w);
+    if (w[3] != 0) {
+      for (int k = 0; k < 3; ++k) center[k] = w[k] / w[3];
+      // move along the view plane only: keep the depth of the focal point
+      double dir[3] = {fp[0] - pos[0], fp[1] - pos[1], fp[2] - pos[2]};
+      double len = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+      for (double& d : dir) d /= len;
+      double off[3] = {center[0] - fp[0], center[1] - fp[1], center[2] - fp[2]};
+      double along = off[0] * dir[0] + off[1] * dir[1] + off[2] * dir[2];
+      for (int k = 0; k < 3; ++k) off[k] -= along * dir[k];
+      cam->SetFocalPoint(fp[0] + off[0], fp[1] + off[1], fp[2] + off[2]);
+      cam->SetPosition(pos[0] + off[0], pos[1] + off[1], pos[2] + off[2]);
+    }
+    double aspect[2];
+    r->GetAspect(aspect);
+    // view x spans the width, y the height; the limiting one decides
+    double ex = (hi[0] - lo[0]) / 2, ey = (hi[1] - lo[1]) / 2;
+    double need = std::max(ex, ey);
+    (void)aspect;
+    cam->Zoom(fill / need);
+  }
+  r->ResetCameraClippingRange(b);
+}
+
+void frame(const Scene& scene) {
+  for (auto* r : {scene.main.Get(), scene.side.Get()}) {
+    if (r) r->ComputeAspect();
+  }
+  if (!scene.share_camera) {
+    apply_view(scene.main, scene.view);
+    if (scene.side) apply_view(scene.side, "front");
+    return;
+  }
+  // before/after share one camera, fitted to the union of both
+  scene.side->SetActiveCamera(scene.main->GetActiveCamera());
+  double a[6], b[6];
+  scene.main->ComputeVisiblePropBounds(a);
+  scene.side->ComputeVisiblePropBounds(b);
+  double u[6] = {std::min(a[0], b[0]), std::max(a[1], b[1]), std::min(a[2], b[2]),
+                 std::max(a[3], b[3]), std::min(a[4], b[4]), std::max(a[5], b[5])};
+  apply_view(scene.main, scene.view, u);
+}
+
+void attach(vtkRenderWindow* win, const Scene& scene, const ViewOptions& o, bool reframe) {
   std::vector<vtkRenderer*> old;
   auto* rens = win->GetRenderers();
   rens->InitTraversal();
@@ -853,6 +907,7 @@ void attach(vtkRenderWindow* win, const Scene& scene, const ViewOptions& o) {
     scene.side->SetViewport(const_cast<double*>(scene.side_viewport));
     win->AddRenderer(scene.side);
   }
+  if (reframe) frame(scene);
 }
 
 vtkSmartPointer<vtkRenderWindow> make_window(const Scene& scene, const ViewOptions& o, bool offscreen) {

@@ -83,6 +83,11 @@ vtkSmartPointer<vtkRenderWindow> render_offscreen(const viewer::Scene& scene, co
 }
 
 void write_png(vtkRenderWindow* win, const std::string& path, const std::string& what) {
+  auto parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent)) {
+    throw IoError(path + ": cannot write the screenshot of '" + what + "': directory " + parent.string() +
+                  " does not exist");
+  }
   auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
   grab->SetInput(win);
   grab->SetInputBufferTypeToRGB();
@@ -128,27 +133,37 @@ void screenshot(const ViewItem& item, const ViewOptions& options, const std::str
   write_png(win, png_path, item.label);
 }
 
-int pick_face(const ViewItem& item, const ViewOptions& options, int px, int py) {
+std::vector<int> pick_faces(const ViewItem& item, const ViewOptions& options,
+                            const std::vector<std::array<int, 2>>& pixels) {
   auto scene = viewer::build_scene(item, options);
-  if (!scene.surface) return -1;
-  if (px < 0 || py < 0 || px >= options.width || py >= options.height) {
-    throw InvalidInput("viewer: pixel (" + std::to_string(px) + ", " + std::to_string(py) +
-                       ") is outside the " + std::to_string(options.width) + "x" +
-                       std::to_string(options.height) + " image");
+  for (const auto& p : pixels) {
+    if (p[0] < 0 || p[1] < 0 || p[0] >= options.width || p[1] >= options.height) {
+      throw InvalidInput("viewer: pixel (" + std::to_string(p[0]) + ", " + std::to_string(p[1]) +
+                         ") is outside the " + std::to_string(options.width) + "x" +
+                         std::to_string(options.height) + " image");
+    }
   }
+  std::vector<int> faces(pixels.size(), -1);
+  if (!scene.surface) return faces;
   auto win = render_offscreen(scene, options);
   auto picker = vtkSmartPointer<vtkCellPicker>::New();
   picker->SetTolerance(0.0005);
   picker->PickFromListOn();
   picker->AddPickList(scene.surface);
-  const double x = px + 0.5, y = options.height - 1 - py + 0.5;  // VTK's origin is bottom-left
   const double* vp = scene.main_viewport;
-  if (x < vp[0] * options.width || x > vp[2] * options.width || y < vp[1] * options.height ||
-      y > vp[3] * options.height) {
-    return -1;
+  for (std::size_t i = 0; i < pixels.size(); ++i) {
+    const double x = pixels[i][0] + 0.5, y = options.height - 1 - pixels[i][1] + 0.5;  // VTK: bottom-left
+    if (x < vp[0] * options.width || x > vp[2] * options.width || y < vp[1] * options.height ||
+        y > vp[3] * options.height) {
+      continue;
+    }
+    if (picker->Pick(x, y, 0, scene.main)) faces[i] = static_cast<int>(picker->GetCellId());
   }
-  if (!picker->Pick(x, y, 0, scene.main)) return -1;
-  return static_cast<int>(picker->GetCellId());
+  return faces;
+}
+
+int pick_face(const ViewItem& item, const ViewOptions& options, int px, int py) {
+  return pick_faces(item, options, {{px, py}}).front();
 }
 
 std::string describe_face(const ViewItem& item, const ViewOptions& options, int face) {

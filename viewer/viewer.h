@@ -9,6 +9,7 @@
 //! region table; `companion` is drawn beside the value (an edit's `before` next to `after`).
 //! Rendering throws `InvalidInput` when a value needs a mesh it was not given, or has a type
 //! the viewer does not know (File, Metrics, ...; `is_viewable` says which are drawn).
+#include <array>
 #include <cstddef>
 #include <filesystem>
 #include <memory>
@@ -75,6 +76,9 @@ std::vector<std::filesystem::path> render_all(const std::vector<ViewItem>& items
 //! it (TriMesh/context-mesh face, QuadMesh quad, MultiresSurface quad of the shown level,
 //! PolyMesh coarse face), or -1 when the pixel shows no face.
 int pick_face(const ViewItem& item, const ViewOptions& options, int px, int py);
+//! many picks on one render: faces[i] under pixels[i] = {px, py}
+std::vector<int> pick_faces(const ViewItem& item, const ViewOptions& options,
+                            const std::vector<std::array<int, 2>>& pixels);
 
 //! What a pick of `face` shows: the face id, its region and the region's row of the region
 //! table (when the item has a partition), and per-type fields (shape number, coarse face, ...).

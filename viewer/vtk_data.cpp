@@ -519,11 +519,16 @@ namespace patina {
 
 void export_vtp(const ViewItem& item, const std::filesystem::path& path, const VtpOptions& options) {
   auto pd = viewer::export_polydata(item, options);
+  auto parent = path.parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent)) {
+    throw IoError(path.string() + ": cannot write the .vtp export of '" + item.label + "': directory " +
+                  parent.string() + " does not exist");
+  }
   auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
   writer->SetFileName(path.string().c_str());
   writer->SetInputData(pd);
   writer->SetDataModeToBinary();
-  if (writer->Write() != 1) {
+  if (writer->Write() != 1 || writer->GetErrorCode() != 0 || !std::filesystem::exists(path)) {
     throw IoError(path.string() + ": cannot write the .vtp export of '" + item.label +
                   "'; check that the directory exists and is writable");
   }

@@ -225,10 +225,10 @@ TEST(Render, PickingReturnsTheFaceUnderThePixel) {
   std::map<std::array<int, 3>, int> face_of;
   for (std::size_t f = 0; f < colors.size(); ++f) face_of[{colors[f][0], colors[f][1], colors[f][2]}] = int(f);
   ASSERT_EQ(face_of.size(), colors.size());
-  int checked = 0;
-  std::set<int> faces_hit;
-  for (int y = 5; y < png.height; y += 23) {
-    for (int x = 5; x < png.width; x += 23) {
+  std::vector<std::array<int, 2>> pixels;
+  std::vector<int> expected;
+  for (int y = 5; y < png.height; y += 11) {
+    for (int x = 5; x < png.width; x += 11) {
       const unsigned char* c = png.at(x, y);
       auto it = face_of.find({c[0], c[1], c[2]});
       // skip pixels on region boundary lines and anti-aliased edges
@@ -239,12 +239,18 @@ TEST(Render, PickingReturnsTheFaceUnderThePixel) {
         interior = std::equal(a, a + 3, c) && std::equal(b, b + 3, c);
       }
       if (!interior) continue;
-      EXPECT_EQ(pick_face(item, o, x, y), it->second) << "pixel " << x << "," << y;
-      faces_hit.insert(it->second);
-      ++checked;
+      pixels.push_back({x, y});
+      expected.push_back(it->second);
     }
   }
-  EXPECT_GE(checked, 40);
+  auto picked = pick_faces(item, o, pixels);
+  std::set<int> faces_hit;
+  for (std::size_t i = 0; i < pixels.size(); ++i) {
+    EXPECT_EQ(picked[i], expected[i]) << "pixel " << pixels[i][0] << "," << pixels[i][1];
+    faces_hit.insert(expected[i]);
+  }
+  const auto checked = pixels.size();
+  EXPECT_GE(checked, 200u);
   EXPECT_GE(faces_hit.size(), 20u);
   EXPECT_EQ(pick_face(item, o, 0, 0), -1);  // background corner
   auto text = describe_face(item, o, 7);
