@@ -28,6 +28,7 @@
 #include <vtkUnsignedCharArray.h>
 
 #include "framework/errors.h"
+#include "viewer/optional_types.h"
 #include "viewer/palette.h"
 #include "viewer/vtk_data.h"
 
@@ -151,6 +152,12 @@ class Builder {
     else if (type == QuadMesh::kTypeName) quadmesh(value_as<QuadMesh>(v));
     else if (type == MultiresSurface::kTypeName) multires(value_as<MultiresSurface>(v));
     else if (type == Image::kTypeName) image(value_as<Image>(v));
+#if PATINA_VIEWER_ERROR_FIELD
+    else if (type == ErrorField::kTypeName) error_field(value_as<ErrorField>(v));
+#endif
+#if PATINA_VIEWER_ATLAS
+    else if (type == Atlas::kTypeName) atlas(value_as<Atlas>(v));
+#endif
     else throw InvalidInput("viewer: cannot draw values of type " + type + " ('" + item_.label + "')");
     decorate();
     return scene_;
@@ -406,12 +413,7 @@ class Builder {
       }
       mapped_colors(scene_.surface, pd, d, false, heat_map(dmax > 0 ? dmax : 1), "displacement");
     } else if (mode == "texture") {
-      auto tex = vtkSmartPointer<vtkTexture>::New();
-      tex->SetInputData(image_data(tm.texture));
-      tex->InterpolateOn();
-      tex->MipmapOn();
-      scene_.surface->SetTexture(tex);
-      scene_.surface->GetProperty()->SetColor(1, 1, 1);
+      texture_on(scene_.surface, tm.texture);
       side_image(tm.texture, "texture");
     }
     if (item_.companion && type_of_companion() == TriMesh::kTypeName) {
@@ -425,24 +427,45 @@ class Builder {
   }
 
   vtkSmartPointer<vtkPolyData> textured_polydata(const TriMesh& tm) {
-    // one point per corner, so seams in the atlas keep their own texture coordinates
-    const auto& m = tm.mesh;
+    std::vector<Vec3> pts(tm.num_vertices());
+    for (auto vh : tm.mesh.vertices()) pts[vh.idx()] = tm.mesh.point(vh);
+    std::vector<std::array<int, 3>> tris;
+    for (auto fh : tm.mesh.faces()) {
+      std::array<int, 3> t{};
+      int k = 0;
+      for (auto vh : tm.mesh.fv_range(fh)) {
+        if (k < 3) t[k] = vh.idx();
+        ++k;
+      }
+      tris.push_back(t);
+    }
+    return textured_polydata(pts, tris, tm.corner_uvs);
+  }
+
+  // one point per corner, so seams in the atlas keep their own texture coordinates
+  static vtkSmartPointer<vtkPolyData> textured_polydata(const std::vector<Vec3>& pts,
+                                                        const std::vector<std::array<int, 3>>& tris,
+                                                        const std::vector<Vec2>& uvs) {
+    if (uvs.size() != 3 * tris.size()) {
+      throw InvalidInput("viewer: " + std::to_string(uvs.size()) + " corner uvs for " +
+                         std::to_string(tris.size()) + " triangles (want 3 per triangle)");
+    }
     auto points = vtkSmartPointer<vtkPoints>::New();
     points->SetDataTypeToDouble();
     auto tc = vtkSmartPointer<vtkFloatArray>::New();
     tc->SetName("uv");
     tc->SetNumberOfComponents(2);
     auto polys = vtkSmartPointer<vtkCellArray>::New();
-    for (auto fh : m.faces()) {
+    for (std::size_t f = 0; f < tris.size(); ++f) {
       vtkIdType ids[3];
-      int k = 0;
-      for (auto vh : m.fv_range(fh)) {
-        if (k == 3) break;
-        auto p = m.point(vh);
-        ids[k] = points->InsertNextPoint(p[0], p[1], p[2]);
-        const Vec2& uv = tm.corner_uvs[3 * fh.idx() + k];
-        tc->InsertNextTuple2(uv[0], uv[1]);
-        ++k;
+      for (int k = 0; k < 3; ++k) {
+        int v = tris[f][k];
+        if (v < 0 || static_cast<std::size_t>(v) >= pts.size()) {
+          throw InvalidInput("viewer: triangle " + std::to_string(f) + " uses vertex " + std::to_string(v) +
+                             " of " + std::to_string(pts.size()));
+        }
+        ids[k] = points->InsertNextPoint(pts[v][0], pts[v][1], pts[v][2]);
+        tc->InsertNextTuple2(uvs[3 * f + k][0], uvs[3 * f + k][1]);
       }
       polys->InsertNextCell(3, ids);
     }
@@ -452,6 +475,88 @@ class Builder {
     pd->GetPointData()->SetTCoords(tc);
     return pd;
   }
+
+  void texture_on(vtkActor* a, const Image& img) {
+    auto tex = vtkSmartPointer<vtkTexture>::New();
+    tex->SetInputData(image_data(img));
+    tex->InterpolateOn();
+    tex->MipmapOn();
+    a->SetTexture(tex);
+    a->GetProperty()->SetColor(1, 1, 1);
+  }
+
+  static vtkSmartPointer<vtkPolyData> triangles_polydata(const std::vector<Vec3>& pts,
+                                                         const std::vector<std::array<int, 3>>& tris,
+                                                         const std::string& what) {
+    auto points = vtkSmartPointer<vtkPoints>::New();
+    points->SetDataTypeToDouble();
+    for (const auto& p : pts) points->InsertNextPoint(p[0], p[1], p[2]);
+    auto polys = vtkSmartPointer<vtkCellArray>::New();
+    for (std::size_t f = 0; f < tris.size(); ++f) {
+      vtkIdType ids[3];
+      for (int k = 0; k < 3; ++k) {
+        int v = tris[f][k];
+        if (v < 0 || static_cast<std::size_t>(v) >= pts.size()) {
+          throw InvalidInput("viewer: " + what + " triangle " + std::to_string(f) + " uses vertex " +
+                             std::to_string(v) + " of " + std::to_string(pts.size()));
+        }
+        ids[k] = v;
+      }
+      polys->InsertNextCell(3, ids);
+    }
+    auto pd = vtkSmartPointer<vtkPolyData>::New();
+    pd->SetPoints(points);
+    pd->SetPolys(polys);
+    return pd;
+  }
+
+#if PATINA_VIEWER_ERROR_FIELD
+  void error_field(const ErrorField& e) {
+    if (e.error.size() != e.points.size()) {
+      throw InvalidInput("viewer: ErrorField '" + item_.label + "' has " + std::to_string(e.error.size()) +
+                         " errors for " + std::to_string(e.points.size()) + " points");
+    }
+    auto pd = triangles_polydata(e.points, e.triangles, "ErrorField");
+    main_surface(pd, e.triangles.size());
+    if (scene_.mode != "error") return;
+    // in % of the input's bbox diagonal when the field knows it (the report's unit)
+    const bool rel = e.normalizer > 0;
+    std::vector<double> v(e.error.size());
+    double vmax = 0;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      v[i] = rel ? e.error[i] / e.normalizer * 100.0 : e.error[i];
+      if (std::isfinite(v[i])) vmax = std::max(vmax, v[i]);
+    }
+    double top = o_.error_max > 0 ? o_.error_max : (vmax > 0 ? vmax : 1);
+    mapped_colors(scene_.surface, pd, v, false, heat_map(top), rel ? "error % diag" : "error");
+  }
+#endif
+
+#if PATINA_VIEWER_ATLAS
+  void atlas(const Atlas& a) {
+    if (scene_.mode == "texture") {
+      auto pd = textured_polydata(a.points, a.faces, a.corner_uvs);
+      main_surface(pd, a.faces.size());
+      texture_on(scene_.surface, a.image);
+      side_image(a.image, "atlas image");
+      return;
+    }
+    auto pd = triangles_polydata(a.points, a.faces, "Atlas");
+    main_surface(pd, a.faces.size());
+    if (a.face_chart.size() != a.faces.size()) {
+      throw InvalidInput("viewer: Atlas '" + item_.label + "' has " + std::to_string(a.face_chart.size()) +
+                         " face charts for " + std::to_string(a.faces.size()) + " faces");
+    }
+    int n = static_cast<int>(a.charts.size());
+    for (int c : a.face_chart) n = std::max(n, c + 1);
+    std::vector<std::vector<int>> loops(a.faces.size());
+    for (std::size_t f = 0; f < a.faces.size(); ++f) loops[f].assign(a.faces[f].begin(), a.faces[f].end());
+    auto cc = region_colors(loop_adjacency(loops, a.face_chart, n));
+    std::vector<Rgb> c(a.faces.size());
+    for (std::size_t f = 0; f < c.size(); ++f) c[f] = a.face_chart[f] >= 0 ? cc[a.face_chart[f]] : Rgb{128, 128, 128};
+    direct_colors(scene_.surface, pd, c, true);
+  }
+#endif
 
   std::string type_of_companion() const { return std::string(item_.companion->type_name()); }
 

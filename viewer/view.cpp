@@ -12,6 +12,7 @@
 #include "framework/errors.h"
 #include "nodes/domain.h"
 #include "nodes/multires.h"
+#include "viewer/optional_types.h"
 #include "viewer/scene.h"
 #include "viewer/viewer.h"
 #include "viewer/vtk_data.h"
@@ -26,6 +27,12 @@ bool is_viewable(const ViewItem& item) {
   if (t == FaceField::kTypeName || t == Partition::kTypeName || t == Constraints::kTypeName) {
     return item.mesh != nullptr;
   }
+#if PATINA_VIEWER_ERROR_FIELD
+  if (t == ErrorField::kTypeName) return true;
+#endif
+#if PATINA_VIEWER_ATLAS
+  if (t == Atlas::kTypeName) return true;
+#endif
   return t == TriMesh::kTypeName || t == Generators::kTypeName || t == PolyMesh::kTypeName ||
          t == QuadMesh::kTypeName || t == MultiresSurface::kTypeName || t == Image::kTypeName;
 }
@@ -67,6 +74,12 @@ std::vector<std::string> color_modes(const ViewItem& item) {
     return modes;
   }
   if (t == Image::kTypeName) return {"image"};
+#if PATINA_VIEWER_ERROR_FIELD
+  if (t == ErrorField::kTypeName) return {"error", "shaded"};
+#endif
+#if PATINA_VIEWER_ATLAS
+  if (t == Atlas::kTypeName) return {"texture", "charts"};
+#endif
   throw InvalidInput("viewer: cannot draw values of type " + t + " ('" + item.label + "')");
 }
 
@@ -203,6 +216,40 @@ std::string describe_face(const ViewItem& item, const ViewOptions& options, int 
     return s.str();
   }
   s << "face " << face;
+#if PATINA_VIEWER_ERROR_FIELD
+  if (t == ErrorField::kTypeName) {
+    const auto& e = value_as<ErrorField>(v);
+    if (static_cast<std::size_t>(face) < e.triangles.size()) {
+      double mx = 0;
+      for (int k : e.triangles[face]) {
+        if (k >= 0 && static_cast<std::size_t>(k) < e.error.size()) mx = std::max(mx, e.error[k]);
+      }
+      s << ", max vertex error " << mx;
+      if (e.normalizer > 0) s << " (" << mx / e.normalizer * 100 << " % of diag)";
+    }
+    return s.str();
+  }
+#endif
+#if PATINA_VIEWER_ATLAS
+  if (t == Atlas::kTypeName) {
+    const auto& a = value_as<Atlas>(v);
+    if (static_cast<std::size_t>(face) < a.face_chart.size()) {
+      int c = a.face_chart[face];
+      s << ", chart " << c;
+      if (c >= 0 && static_cast<std::size_t>(c) < a.charts.size()) {
+        const auto& ch = a.charts[c];
+        s << "\nchart " << c << ": region " << ch.region << ", faces " << ch.faces << ", area " << ch.area_3d
+          << ", uv area " << ch.area_uv << " texels, rect " << ch.x << "," << ch.y << " " << ch.w << "x" << ch.h
+          << (ch.relaxed ? ", relaxed" : "");
+      }
+    }
+    if (part) {
+      std::string row = region_row(*part, face);
+      if (!row.empty()) s << "\n" << row;
+    }
+    return s.str();
+  }
+#endif
   if (t == FaceField::kTypeName) {
     const auto& f = value_as<FaceField>(v);
     if (static_cast<std::size_t>(face) < f.values.size()) s << ", value " << fmt_vec(f.values[face]);

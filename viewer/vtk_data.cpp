@@ -18,6 +18,7 @@
 #include <vtkXMLPolyDataWriter.h>
 
 #include "framework/errors.h"
+#include "viewer/optional_types.h"
 #include "viewer/palette.h"
 
 namespace patina::viewer {
@@ -484,6 +485,83 @@ vtkSmartPointer<vtkPolyData> multires_export(const MultiresSurface& s, int level
   return pd;
 }
 
+vtkSmartPointer<vtkPolyData> triangles_export(const std::vector<Vec3>& pts, const std::vector<std::array<int, 3>>& tris,
+                                              const std::string& what) {
+  auto polys = vtkSmartPointer<vtkCellArray>::New();
+  for (std::size_t f = 0; f < tris.size(); ++f) {
+    vtkIdType ids[3];
+    for (int k = 0; k < 3; ++k) {
+      int v = tris[f][k];
+      if (v < 0 || static_cast<std::size_t>(v) >= pts.size()) {
+        throw InvalidInput("viewer: " + what + " triangle " + std::to_string(f) + " uses vertex " +
+                           std::to_string(v) + " of " + std::to_string(pts.size()));
+      }
+      ids[k] = v;
+    }
+    polys->InsertNextCell(3, ids);
+  }
+  auto pd = vtkSmartPointer<vtkPolyData>::New();
+  pd->SetPoints(make_points(pts));
+  pd->SetPolys(polys);
+  return pd;
+}
+
+#if PATINA_VIEWER_ERROR_FIELD
+vtkSmartPointer<vtkPolyData> error_field_export(const ErrorField& e) {
+  auto pd = triangles_export(e.points, e.triangles, "ErrorField");
+  check_size(e.error.size(), e.points.size(), "ErrorField error");
+  pd->GetPointData()->AddArray(double_array("error", e.error));
+  if (e.normalizer > 0) {
+    std::vector<double> rel(e.error.size());
+    for (std::size_t i = 0; i < rel.size(); ++i) rel[i] = e.error[i] / e.normalizer * 100.0;
+    pd->GetPointData()->AddArray(double_array("error_pct_diag", rel));
+  }
+  pd->GetFieldData()->AddArray(double_array("normalizer", {e.normalizer}));
+  return pd;
+}
+#endif
+
+#if PATINA_VIEWER_ATLAS
+vtkSmartPointer<vtkPolyData> atlas_export(const Atlas& a) {
+  auto pd = triangles_export(a.points, a.faces, "Atlas");
+  check_size(a.corner_uvs.size(), 3 * a.faces.size(), "Atlas corner_uvs");
+  check_size(a.face_chart.size(), a.faces.size(), "Atlas face_chart");
+  auto uv = named<vtkDoubleArray>("corner_uv", 6, static_cast<vtkIdType>(a.faces.size()));
+  for (std::size_t f = 0; f < a.faces.size(); ++f) {
+    for (int k = 0; k < 6; ++k) uv->SetComponent(static_cast<vtkIdType>(f), k, a.corner_uvs[3 * f + k / 2][k % 2]);
+  }
+  pd->GetCellData()->AddArray(uv);
+  pd->GetCellData()->AddArray(int_array("chart", a.face_chart));
+  std::vector<int> region, faces, rect_x, rect_y, rect_w, rect_h, relaxed;
+  std::vector<double> area_3d, area_uv, angle;
+  std::vector<Vec3> normal;
+  for (const auto& c : a.charts) {
+    region.push_back(c.region);
+    faces.push_back(c.faces);
+    rect_x.push_back(c.x), rect_y.push_back(c.y), rect_w.push_back(c.w), rect_h.push_back(c.h);
+    relaxed.push_back(c.relaxed ? 1 : 0);
+    area_3d.push_back(c.area_3d), area_uv.push_back(c.area_uv), angle.push_back(c.angle);
+    normal.push_back(c.normal);
+  }
+  auto* fd = pd->GetFieldData();
+  fd->AddArray(int_array("chart_region", region));
+  fd->AddArray(int_array("chart_faces", faces));
+  fd->AddArray(vec3_array("chart_normal", normal));
+  fd->AddArray(double_array("chart_area_3d", area_3d));
+  fd->AddArray(double_array("chart_area_uv", area_uv));
+  fd->AddArray(double_array("chart_angle", angle));
+  fd->AddArray(int_array("chart_x", rect_x));
+  fd->AddArray(int_array("chart_y", rect_y));
+  fd->AddArray(int_array("chart_w", rect_w));
+  fd->AddArray(int_array("chart_h", rect_h));
+  fd->AddArray(int_array("chart_relaxed", relaxed));
+  fd->AddArray(double_array("texels_per_unit", {a.texels_per_unit}));
+  add_int(fd, "image_width", a.image.width);
+  add_int(fd, "image_height", a.image.height);
+  return pd;
+}
+#endif
+
 }  // namespace
 
 vtkSmartPointer<vtkPolyData> export_polydata(const ViewItem& item, const VtpOptions& options) {
@@ -510,6 +588,12 @@ vtkSmartPointer<vtkPolyData> export_polydata(const ViewItem& item, const VtpOpti
   if (type == PolyMesh::kTypeName) return polymesh_export(value_as<PolyMesh>(v), item.mesh.get());
   if (type == QuadMesh::kTypeName) return quadmesh_export(value_as<QuadMesh>(v));
   if (type == MultiresSurface::kTypeName) return multires_export(value_as<MultiresSurface>(v), options.level);
+#if PATINA_VIEWER_ERROR_FIELD
+  if (type == ErrorField::kTypeName) return error_field_export(value_as<ErrorField>(v));
+#endif
+#if PATINA_VIEWER_ATLAS
+  if (type == Atlas::kTypeName) return atlas_export(value_as<Atlas>(v));
+#endif
   throw InvalidInput("viewer: no .vtp export for values of type " + type + " ('" + item.label + "')");
 }
 

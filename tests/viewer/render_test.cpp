@@ -8,6 +8,7 @@
 
 #include "framework/errors.h"
 #include "tests/viewer/test_meshes.h"
+#include "viewer/optional_types.h"
 #include "viewer/palette.h"
 #include "viewer/viewer.h"
 
@@ -286,6 +287,71 @@ std::string error_of(F&& f) {
   }
   return "no exception";
 }
+
+#if PATINA_VIEWER_ERROR_FIELD
+TEST(Render, ErrorHeatMapRisesWithTheError) {
+  // error grows left to right: the left of the render is light, the right dark red
+  auto e = std::make_shared<ErrorField>();
+  auto grid = test::grid_mesh(8);
+  for (auto vh : grid->mesh.vertices()) {
+    e->points.push_back(grid->mesh.point(vh));
+    e->error.push_back(0.01 * grid->mesh.point(vh)[0]);
+  }
+  for (auto fh : grid->mesh.faces()) {
+    std::array<int, 3> t{};
+    int k = 0;
+    for (auto vh : grid->mesh.fv_range(fh)) t[k++] = vh.idx();
+    e->triangles.push_back(t);
+  }
+  e->normalizer = 8 * std::sqrt(2.0);
+  ViewItem item{e, nullptr, nullptr, nullptr, "metrics.error"};
+  auto o = small(400, 300);
+  o.view = "front";
+  o.lighting = false;
+  o.title = false;
+  o.edges = "off";
+  auto png = render(item, o, "error");
+  EXPECT_GT(foreground_fraction(png), 0.3);
+  const unsigned char* left = png.at(png.width / 2 - 100, png.height / 2);
+  const unsigned char* right = png.at(png.width / 2 + 80, png.height / 2);
+  EXPECT_GT(left[1] + left[2], right[1] + right[2]);  // right is redder (less green and blue)
+  EXPECT_GT(right[0], right[1] + 60);
+  EXPECT_GE(pick_face(item, o, png.width / 2, png.height / 2), 0);
+  auto text = describe_face(item, o, 0);
+  EXPECT_NE(text.find("% of diag"), std::string::npos) << text;
+  auto shaded = o;
+  shaded.color_mode = "shaded";
+  EXPECT_GT(foreground_fraction(render(item, shaded, "error-shaded")), 0.05);
+}
+#endif
+
+#if PATINA_VIEWER_ATLAS
+TEST(Render, AtlasTexturedModelBesideItsImage) {
+  auto grid = test::grid_mesh(4);
+  auto a = std::make_shared<Atlas>();
+  for (auto vh : grid->mesh.vertices()) a->points.push_back(grid->mesh.point(vh));
+  for (auto fh : grid->mesh.faces()) {
+    std::array<int, 3> t{};
+    int k = 0;
+    for (auto vh : grid->mesh.fv_range(fh)) {
+      t[k++] = vh.idx();
+      a->corner_uvs.push_back(Vec2(grid->mesh.point(vh)[0] / 4, grid->mesh.point(vh)[1] / 4));
+    }
+    a->faces.push_back(t);
+    a->face_chart.push_back(fh.idx() < 16 ? 0 : 1);
+  }
+  a->charts.resize(2);
+  a->charts[1].region = 5;
+  a->image = *test::checker_image(64, 64);
+  ViewItem item{a, nullptr, nullptr, nullptr, "atlas.atlas"};
+  for (const auto& mode : color_modes(item)) {
+    auto o = small();
+    o.color_mode = mode;
+    EXPECT_GT(foreground_fraction(render(item, o, "atlas-" + mode)), 0.05) << mode;
+  }
+  EXPECT_NE(describe_face(item, small(), 20).find("chart 1: region 5"), std::string::npos);
+}
+#endif
 
 TEST(Render, RejectsBadInput) {
   auto grid = test::grid_mesh(4);
