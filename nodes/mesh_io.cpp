@@ -1030,7 +1030,8 @@ void write_mesh(const TriMesh& mesh, const std::string& path) {
   using O = OpenMesh::IO::Options;
   O opt;
   const bool colors = mesh.vertex_colors.size() == m.n_vertices() && m.n_vertices() > 0;
-  if (colors && ext != ".stl") {
+  // OpenMesh 9's OBJ writer refuses vertex colors; STL has none
+  if (colors && ext != ".stl" && ext != ".obj") {
     m.request_vertex_colors();
     for (auto vh : m.vertices()) {
       auto c = mesh.vertex_colors[vh.idx()];
@@ -1058,6 +1059,9 @@ void write_mesh(const TriMesh& mesh, const std::string& path) {
   const bool tex = uvs && mesh.texture.width > 0;
   if (uvs) {
     m.request_halfedge_texcoords2D();
+    // OpenMesh's writer lists the texcoords of every halfedge, boundary ones included: give
+    // those a value that is used anyway so no garbage `vt` lines appear
+    for (auto h : m.halfedges()) m.set_texcoord2D(h, mesh.corner_uvs[0]);
     for (auto fh : m.faces()) {
       auto fv = mesh.face_vertices(fh.idx());
       for (auto h : m.fh_range(fh)) {
@@ -1145,6 +1149,37 @@ TriMesh make_trimesh(const std::vector<Vec3>& points, const std::vector<std::arr
                          ") makes the mesh non-manifold or flips orientation (OpenMesh rejected it)");
   }
   update_face_normals(out);
+  return out;
+}
+
+}  // namespace patina
+
+namespace patina {
+
+std::vector<fs::path> obj_sidecars(const fs::path& obj) {
+  std::vector<fs::path> out;
+  std::ifstream in(obj);
+  if (!in) return out;
+  auto rest_of = [](const std::string& line, const std::string& key) {
+    auto s = line.substr(line.find(key) + key.size());
+    s.erase(0, s.find_first_not_of(" \t"));
+    auto e = s.find_last_not_of(" \t\r");
+    return e == std::string::npos ? std::string() : s.substr(0, e + 1);
+  };
+  std::string line;
+  std::vector<fs::path> mtls;
+  while (std::getline(in, line)) {
+    auto t = split_ws(line);
+    if (t.size() >= 2 && t[0] == "mtllib") mtls.push_back(obj.parent_path() / rest_of(line, "mtllib"));
+  }
+  for (auto& m : mtls) {
+    out.push_back(m);
+    std::ifstream mi(m);
+    while (mi && std::getline(mi, line)) {
+      auto t = split_ws(line);
+      if (t.size() >= 2 && t[0] == "map_Kd") out.push_back(m.parent_path() / rest_of(line, "map_Kd"));
+    }
+  }
   return out;
 }
 
