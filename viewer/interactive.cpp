@@ -36,6 +36,7 @@ Session::Session(std::vector<ViewItem> items, std::size_t start, ViewOptions opt
     : items_(std::move(items)), index_(std::min(start, items_.empty() ? 0 : items_.size() - 1)),
       options_(std::move(options)) {
   if (items_.empty()) throw InvalidInput("viewer: nothing to show");
+  require_display();
   window_ = vtkSmartPointer<vtkRenderWindow>::New();
   if (offscreen) window_->SetOffScreenRendering(1);
   window_->SetMultiSamples(options_.multisamples);

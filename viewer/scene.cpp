@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <set>
 
@@ -892,6 +893,15 @@ class Builder {
 };
 
 }  // namespace
+
+void require_display() {
+  // VTK's X11 window aborts the process without a display; say what to do instead
+  const char* d = std::getenv("DISPLAY");
+  if (!d || !*d) {
+    throw IoError("viewer: no X display (DISPLAY is not set); VTK renders, even offscreen, need one: "
+                  "run under `xvfb-run -a patina ...` on a headless machine");
+  }
+}
 
 void validate(const ViewOptions& o) {
   if (o.width < 16 || o.width > 8192 || o.height < 16 || o.height > 8192) {

@@ -39,6 +39,8 @@ void fit(vtkRenderer* renderer, double fill, const double* bounds = nullptr);
 vtkSmartPointer<vtkRenderWindow> make_window(const Scene& scene, const ViewOptions& options, bool offscreen);
 //! replaces the renderers of `win` by the scene's and sizes it
 void attach(vtkRenderWindow* win, const Scene& scene, const ViewOptions& options, bool reframe = true);
+//! throws IoError when there is no X display to render on (the X11 window would abort)
+void require_display();
 //! checks width/height/view/edges and throws InvalidInput naming the bad value
 void validate(const ViewOptions& options);
 

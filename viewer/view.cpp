@@ -89,6 +89,7 @@ namespace {
 // every window holds an X connection (the server allows few).
 vtkSmartPointer<vtkRenderWindow> render_offscreen(const viewer::Scene& scene, const ViewOptions& o) {
   static vtkSmartPointer<vtkRenderWindow> win;
+  viewer::require_display();
   if (!win) win = viewer::make_window(scene, o, /*offscreen=*/true);
   viewer::attach(win, scene, o);
   win->Render();

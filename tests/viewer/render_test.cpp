@@ -388,5 +388,17 @@ TEST(Render, RejectsBadInput) {
   EXPECT_THROW(screenshot({grid, nullptr, nullptr, nullptr, "m"}, o, "/nonexistent/dir/x.png"), IoError);
 }
 
+TEST(Render, NoDisplayIsAnErrorNotACrash) {
+  std::string display = std::getenv("DISPLAY") ? std::getenv("DISPLAY") : "";
+  unsetenv("DISPLAY");
+  try {
+    screenshot({test::grid_mesh(2), nullptr, nullptr, nullptr, "m"}, small(), (out_dir() / "nd.png").string());
+    ADD_FAILURE() << "no exception";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("xvfb-run"), std::string::npos) << e.what();
+  }
+  if (!display.empty()) setenv("DISPLAY", display.c_str(), 1);
+}
+
 }  // namespace
 }  // namespace patina
