@@ -91,6 +91,8 @@ Atlas make_atlas_layout(const MeshArrays& m, const std::vector<int>& labels, con
   a.texels_per_unit = packed.texels_per_unit;
   a.padding = p.padding;
   a.image_format = p.image_format;
+  a.min_cos = p.min_cos;
+  a.relax = p.relax == ChartRelax::Lscm;
   a.corner_uvs.assign(3 * m.faces.size(), Vec2(0, 0));
   a.face_chart.assign(m.faces.size(), -1);
   a.charts.resize(flat.size());
@@ -192,6 +194,8 @@ void write_atlas(const Atlas& a, BinaryWriter& out) {
   out.f64(a.texels_per_unit);
   out.i64(a.padding);
   out.str(a.image_format);
+  out.f64(a.min_cos);
+  out.u32(a.relax ? 1 : 0);
 }
 
 std::shared_ptr<const Atlas> read_atlas(BinaryReader& in) {
@@ -223,6 +227,8 @@ std::shared_ptr<const Atlas> read_atlas(BinaryReader& in) {
   a->texels_per_unit = in.f64();
   a->padding = int(in.i64());
   a->image_format = in.str();
+  a->min_cos = in.f64();
+  a->relax = in.u32() != 0;
   if (a->corner_uvs.size() != 3 * a->faces.size() || a->face_chart.size() != a->faces.size())
     throw IoError("atlas cache entry: array sizes do not match");
   return a;

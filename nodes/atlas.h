@@ -43,6 +43,8 @@ struct Atlas : TypedValue<Atlas> {
   double texels_per_unit = 0;    //!< common scale: texels per model unit
   int padding = 0;               //!< texels kept free around charts
   std::string image_format = "png";  //!< extension of the exported image: png | tif | exr
+  double min_cos = 0.25;         //!< fold threshold it was built with (for baselines)
+  bool relax = true;             //!< LSCM relaxation requested when built
 
   int width() const { return image.width; }
   int height() const { return image.height; }

@@ -2,7 +2,11 @@
 
 #include <cmath>
 
+#include <filesystem>
+#include <iterator>
+
 #include "nodes/atlas.h"
+#include "nodes/atlas_metrics.h"
 #include "nodes/bake.h"
 #include "nodes/chart_flatten.h"
 #include "tests/nodes/atlas_testing.h"
@@ -101,4 +105,188 @@ TEST(Atlas, BlubBakesFaithfully) {
   const double psnr = bake_psnr(mesh, a, 100000, 11);
   std::printf("blub: %zu charts, %.2f texels/unit, PSNR %.2f dB\n", a.charts.size(), a.texels_per_unit, psnr);
   EXPECT_GE(psnr, 35.0);
+}
+
+TEST(Atlas, OneRegionForAClosedMeshIsSplitNotFolded) {
+  auto mesh = load_obj(data_path("bunny_small.obj"));
+  Partition part;
+  part.labels.assign(mesh.num_faces(), 0);
+  part.num_regions = 1;
+  part.regions.resize(1);
+  AtlasParams p;
+  p.width = p.height = 1024;
+  Atlas a = make_atlas(mesh, part, p);
+  EXPECT_GT(a.charts.size(), 1u);  // a closed surface cannot be one height field
+  expect_valid_layout(a, 2);
+  MeshArrays m = MeshArrays::from(mesh);
+  // every chart is a height field over its h: n.h >= min_cos
+  for (std::size_t f = 0; f < a.faces.size(); ++f)
+    EXPECT_GE(OpenMesh::dot(m.normals[f], a.charts[a.face_chart[f]].normal), p.min_cos - 1e-12);
+}
+
+TEST(Atlas, ProjectionOnlyIsValidToo) {
+  auto mesh = load_obj(data_path("fandisk.obj"));
+  AtlasParams p;
+  p.width = p.height = 1024;
+  p.relax = ChartRelax::None;
+  Atlas a = make_atlas(mesh, standin_partition(mesh), p);
+  expect_valid_layout(a, 2);
+  for (const auto& c : a.charts) EXPECT_FALSE(c.relaxed);
+}
+
+TEST(Atlas, ConstraintCurveAroundSpotsEyeLiesOnChartBorders) {
+  auto mesh = load_obj(data_path("spot_triangulated.obj"), data_path("spot_texture.png"));
+  MeshArrays m = MeshArrays::from(mesh);
+  // a closed curve: the boundary of the faces within radius r of a point on spot's head
+  // (the vertex with the largest x + z, the front of the face)
+  int apex = 0;
+  for (int v = 0; v < int(m.points.size()); ++v)
+    if (m.points[v][0] + m.points[v][2] > m.points[apex][0] + m.points[apex][2]) apex = v;
+  const double r = 0.12;
+  std::vector<char> inside(m.faces.size(), 0);
+  for (std::size_t f = 0; f < m.faces.size(); ++f) {
+    const auto& t = m.faces[f];
+    Vec3 c = (m.points[t[0]] + m.points[t[1]] + m.points[t[2]]) / 3.0;
+    inside[f] = (c - m.points[apex]).norm() < r;
+  }
+  std::vector<std::array<int, 2>> curve;
+  for (std::size_t f = 0; f < m.faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      int g = m.adjacent[f][k];
+      if (inside[f] && g >= 0 && !inside[g]) curve.push_back({m.faces[f][k], m.faces[f][(k + 1) % 3]});
+    }
+  ASSERT_GT(curve.size(), 10u);
+  // the partition takes constraint edges as clip boundaries (as normal-cvt does)
+  Partition part = standin_partition(mesh, curve);
+  Atlas a = make_atlas(mesh, part, {});
+  expect_valid_layout(a, 1);
+  int on_border = 0;
+  for (std::size_t f = 0; f < m.faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      int g = m.adjacent[f][k];
+      if (!(inside[f] && g >= 0 && !inside[g])) continue;
+      EXPECT_NE(a.face_chart[f], a.face_chart[g]) << "constraint edge inside a chart";
+      ++on_border;
+    }
+  EXPECT_EQ(on_border, int(curve.size()));
+}
+
+TEST(Atlas, SerializationRoundTripIsExact) {
+  auto mesh = load_obj(data_path("bunny_small.obj"));
+  AtlasParams p;
+  p.width = p.height = 256;
+  Atlas a = make_atlas(mesh, standin_partition(mesh), p);
+  BinaryWriter w;
+  write_atlas(a, w);
+  BinaryReader r(w.data());
+  auto b = read_atlas(r);
+  EXPECT_TRUE(r.at_end());
+  EXPECT_EQ(b->corner_uvs, a.corner_uvs);
+  EXPECT_EQ(b->face_chart, a.face_chart);
+  EXPECT_EQ(b->image.pixels, a.image.pixels);
+  EXPECT_EQ(b->texels_per_unit, a.texels_per_unit);
+  ASSERT_EQ(b->charts.size(), a.charts.size());
+  EXPECT_EQ(b->charts.back().x, a.charts.back().x);
+  // truncated entries are rejected, not half-read
+  std::string cut = w.data().substr(0, w.data().size() / 2);
+  BinaryReader rc(cut);
+  EXPECT_THROW(read_atlas(rc), IoError);
+}
+
+TEST(Atlas, ExportWritesObjMtlImageAndOverlay) {
+  auto mesh = load_obj(data_path("spot_triangulated.obj"), data_path("spot_texture.png"));
+  AtlasParams p;
+  p.width = p.height = 512;
+  Atlas a = make_atlas(mesh, standin_partition(mesh), p);
+  auto dir = std::filesystem::temp_directory_path() / "patina_atlas_export";
+  std::filesystem::create_directories(dir);
+  export_atlas_obj(a, dir / "spot.obj");
+  for (const char* f : {"spot.obj", "spot.mtl", "spot.png", "spot_charts.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  // reading it back gives the same UVs (to the printed precision) and the same image
+  TriMesh back = load_obj((dir / "spot.obj").string(), (dir / "spot.png").string());
+  ASSERT_EQ(back.corner_uvs.size(), a.corner_uvs.size());
+  for (std::size_t i = 0; i < a.corner_uvs.size(); ++i) EXPECT_NEAR(back.corner_uvs[i][0], a.corner_uvs[i][0], 1e-8);
+  EXPECT_EQ(back.texture.width, 512);
+  EXPECT_NEAR(back.texture.at(100, 100, 0), a.image.at(100, 100, 0), 0.5 / 255 + 1e-6);
+  std::ifstream mtl(dir / "spot.mtl");
+  std::string text((std::istreambuf_iterator<char>(mtl)), {});
+  EXPECT_NE(text.find("map_Kd spot.png"), std::string::npos);
+  // TIFF and EXR by the atlas' image format
+  Atlas t = a;
+  t.image_format = "exr";
+  export_atlas_obj(t, dir / "spot_exr.obj");
+  EXPECT_TRUE(std::filesystem::exists(dir / "spot_exr.exr"));
+  Image exr = read_image((dir / "spot_exr.exr").string());
+  EXPECT_NEAR(exr.at(100, 100, 1), a.image.at(100, 100, 1), 1e-3);
+  Image overlay = chart_overlay(a);
+  EXPECT_EQ(overlay.channels, 4);
+  double lines = 0;
+  for (int y = 0; y < overlay.height; ++y)
+    for (int x = 0; x < overlay.width; ++x) lines += overlay.at(x, y, 3);
+  EXPECT_GT(lines, 100);
+}
+
+TEST(Atlas, RejectsMismatchedPartition) {
+  auto mesh = load_obj(data_path("bunny_small.obj"));
+  Partition part;
+  part.labels.assign(10, 0);
+  part.num_regions = 1;
+  try {
+    make_atlas(mesh, part, {});
+    FAIL() << "no throw";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("10 labels"), std::string::npos) << e.what();
+  }
+  part.labels.assign(mesh.num_faces(), 0);
+  part.labels[5] = -1;
+  EXPECT_THROW(make_atlas(mesh, part, {}), InvalidInput);
+  part.labels[5] = 0;
+  AtlasParams p;
+  p.texels_per_unit = 1e6;  // cannot fit
+  try {
+    make_atlas(mesh, part, p);
+    FAIL() << "no throw";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("do not fit"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Atlas, MetricsAgainstNaiveBaseline) {
+  auto mesh = load_obj(data_path("fandisk.obj"));
+  AtlasParams p;
+  p.width = p.height = 1024;
+  Atlas a = make_atlas(mesh, standin_partition(mesh), p);
+  AtlasStats s = atlas_stats(a);
+  EXPECT_EQ(s.charts, int(a.charts.size()));
+  EXPECT_GE(s.l2_stretch, 1.0 - 1e-9);
+  EXPECT_GE(s.linf_stretch, s.l2_stretch - 1e-9);
+  EXPECT_GE(s.area_distortion, 1.0 - 1e-9);
+  EXPECT_GT(s.packing_efficiency, 0.3);
+  EXPECT_LT(s.packing_efficiency, 1.0);
+  auto j = atlas_metrics(mesh, a, {});
+  EXPECT_TRUE(j.contains("baseline"));
+  EXPECT_GT(j["baseline"]["charts"].get<int>(), 0);
+}
+
+TEST(Atlas, StretchOfAnIsometryIsOne) {
+  // a flat square: projection along its normal is an isometry
+  TriMesh t;
+  auto v0 = t.mesh.add_vertex(Vec3(0, 0, 0)), v1 = t.mesh.add_vertex(Vec3(1, 0, 0)),
+       v2 = t.mesh.add_vertex(Vec3(1, 1, 0)), v3 = t.mesh.add_vertex(Vec3(0, 1, 0));
+  t.mesh.add_face(v0, v1, v2);
+  t.mesh.add_face(v0, v2, v3);
+  t.mesh.update_face_normals();
+  Partition part;
+  part.labels = {0, 0};
+  part.num_regions = 1;
+  AtlasParams p;
+  p.width = p.height = 64;
+  Atlas a = make_atlas(t, part, p);
+  AtlasStats s = atlas_stats(a);
+  EXPECT_EQ(s.charts, 1);
+  EXPECT_NEAR(s.l2_stretch, 1.0, 1e-9);
+  EXPECT_NEAR(s.linf_stretch, 1.0, 1e-9);
+  EXPECT_NEAR(s.area_distortion, 1.0, 1e-9);
+  EXPECT_NEAR(s.scale_ratio, 1.0, 1e-9);
 }
