@@ -70,30 +70,51 @@ std::vector<int> texel_faces(const Atlas& atlas) {
 
 void dilate_image(Image& img, std::vector<char> covered, int passes) {
   const int w = img.width, h = img.height, nc = img.channels;
-  std::vector<char> next;
-  for (int pass = 0; pass < passes; ++pass) {
-    next = covered;
-    Image src = img;
-    tbb::parallel_for(0, h, [&](int y) {
-      for (int x = 0; x < w; ++x) {
-        const std::size_t i = std::size_t(y) * w + x;
-        if (covered[i]) continue;
-        float sum[4] = {0, 0, 0, 0};
-        int n = 0;
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int xx = x + dx, yy = y + dy;
-            if ((dx == 0 && dy == 0) || xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
-            if (!covered[std::size_t(yy) * w + xx]) continue;
-            for (int c = 0; c < nc; ++c) sum[c] += src.at(xx, yy, c);
-            ++n;
-          }
-        if (n == 0) continue;
-        for (int c = 0; c < nc; ++c) img.at(x, y, c) = sum[c] / n;
-        next[i] = 1;
-      }
-    });
-    covered.swap(next);
+  // frontier rings: only texels next to covered ones are touched, no image copies
+  std::vector<std::size_t> frontier;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = std::size_t(y) * w + x;
+      if (covered[i]) continue;
+      bool near = false;
+      for (int dy = -1; dy <= 1 && !near; ++dy)
+        for (int dx = -1; dx <= 1 && !near; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          near = xx >= 0 && yy >= 0 && xx < w && yy < h && covered[std::size_t(yy) * w + xx] == 1;
+        }
+      if (near) frontier.push_back(i), covered[i] = 2;  // 2 = queued
+    }
+  std::vector<float> values;
+  for (int pass = 0; pass < passes && !frontier.empty(); ++pass) {
+    values.assign(frontier.size() * nc, 0.0f);
+    for (std::size_t k = 0; k < frontier.size(); ++k) {
+      const int x = int(frontier[k] % w), y = int(frontier[k] / w);
+      int n = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          if (xx < 0 || yy < 0 || xx >= w || yy >= h || covered[std::size_t(yy) * w + xx] != 1) continue;
+          for (int c = 0; c < nc; ++c) values[k * nc + c] += img.at(xx, yy, c);
+          ++n;
+        }
+      for (int c = 0; c < nc; ++c) values[k * nc + c] /= float(std::max(n, 1));
+    }
+    for (std::size_t k = 0; k < frontier.size(); ++k) {
+      for (int c = 0; c < nc; ++c) img.pixels[frontier[k] * nc + c] = values[k * nc + c];
+      covered[frontier[k]] = 1;
+    }
+    std::vector<std::size_t> next;
+    for (std::size_t i : frontier) {
+      const int x = int(i % w), y = int(i / w);
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          if (xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
+          const std::size_t j = std::size_t(yy) * w + xx;
+          if (covered[j] == 0) covered[j] = 2, next.push_back(j);
+        }
+    }
+    frontier.swap(next);
   }
 }
 
@@ -144,26 +165,20 @@ void bake_atlas(const TriMesh& mesh, Atlas& atlas, const BakeParams& p) {
       shade(f, b, &img.pixels[(std::size_t(y) * w + x) * 3]);
     }
   });
-  // 2. texels within 1.5 texels of a chart: the color of the nearest surface point
-  std::vector<double> best_d2(std::size_t(w) * h, std::numeric_limits<double>::max());
-  std::vector<int> best_face(std::size_t(w) * h, -1);
-  const double reach = 1.5;
-  for (int f = 0; f < int(nf); ++f) {
-    auto t = pixel_triangle(atlas, f);
-    const int x0 = std::max(0, int(std::floor(std::min({t[0][0], t[1][0], t[2][0]}) - reach)));
-    const int x1 = std::min(w - 1, int(std::ceil(std::max({t[0][0], t[1][0], t[2][0]}) + reach)));
-    const int y0 = std::max(0, int(std::floor(std::min({t[0][1], t[1][1], t[2][1]}) - reach)));
-    const int y1 = std::min(h - 1, int(std::ceil(std::max({t[0][1], t[1][1], t[2][1]}) + reach)));
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) {
-        const std::size_t i = std::size_t(y) * w + x;
-        if (owner[i] >= 0) continue;
-        double d2;
-        closest_barycentric(t, Vec2(x + 0.5, y + 0.5), d2);
-        if (d2 <= reach * reach && d2 < best_d2[i]) best_d2[i] = d2, best_face[i] = f;
+  // 2. texels near a chart (within 2 texels of a covered one): the color of the nearest
+  // point of the nearest triangle among the owners around it
+  std::vector<char> near_row(std::size_t(w) * h, 0), covered(std::size_t(w) * h, 0);
+  tbb::parallel_for(0, h, [&](int y) {
+    for (int x = 0; x < w; ++x) {
+      bool any = false;
+      for (int dx = -2; dx <= 2 && !any; ++dx) {
+        const int xx = x + dx;
+        any = xx >= 0 && xx < w && owner[std::size_t(y) * w + xx] >= 0;
       }
-  }
-  std::vector<char> covered(std::size_t(w) * h, 0);
+      near_row[std::size_t(y) * w + x] = any;
+    }
+  });
+  const double reach2 = 2.0 * 2.0;
   tbb::parallel_for(0, h, [&](int y) {
     for (int x = 0; x < w; ++x) {
       const std::size_t i = std::size_t(y) * w + x;
@@ -171,14 +186,53 @@ void bake_atlas(const TriMesh& mesh, Atlas& atlas, const BakeParams& p) {
         covered[i] = 1;
         continue;
       }
-      const int f = best_face[i];
-      if (f < 0) continue;
-      double d2;
-      auto b = closest_barycentric(pixel_triangle(atlas, f), Vec2(x + 0.5, y + 0.5), d2);
-      shade(f, b, &img.pixels[i * 3]);
+      bool any = false;
+      for (int dy = -2; dy <= 2 && !any; ++dy) {
+        const int yy = y + dy;
+        any = yy >= 0 && yy < h && near_row[std::size_t(yy) * w + x];
+      }
+      if (!any) continue;
+      int best = -1;
+      double best_d2 = reach2;
+      std::array<double, 3> best_b{};
+      const Vec2 center(x + 0.5, y + 0.5);
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          if (xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
+          const int f = owner[std::size_t(yy) * w + xx];
+          if (f < 0) continue;
+          double d2;
+          auto b = closest_barycentric(pixel_triangle(atlas, f), center, d2);
+          if (d2 < best_d2 || (d2 == best_d2 && best >= 0 && f < best)) best = f, best_d2 = d2, best_b = b;
+        }
+      if (best < 0) continue;
+      shade(best, best_b, &img.pixels[i * 3]);
       covered[i] = 1;
     }
   });
+  // faces too small to own a texel: the texels around them take their color (first face wins)
+  std::vector<char> owns(nf, 0);
+  for (int f : owner)
+    if (f >= 0) owns[f] = 1;
+  for (int f = 0; f < int(nf); ++f) {
+    if (owns[f]) continue;
+    auto t = pixel_triangle(atlas, f);
+    const int x0 = std::max(0, int(std::floor(std::min({t[0][0], t[1][0], t[2][0]}) - 2)));
+    const int x1 = std::min(w - 1, int(std::ceil(std::max({t[0][0], t[1][0], t[2][0]}) + 2)));
+    const int y0 = std::max(0, int(std::floor(std::min({t[0][1], t[1][1], t[2][1]}) - 2)));
+    const int y1 = std::min(h - 1, int(std::ceil(std::max({t[0][1], t[1][1], t[2][1]}) + 2)));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const std::size_t i = std::size_t(y) * w + x;
+        if (covered[i]) continue;
+        double d2;
+        auto b = closest_barycentric(t, Vec2(x + 0.5, y + 0.5), d2);
+        if (d2 > reach2) continue;
+        shade(f, b, &img.pixels[i * 3]);
+        covered[i] = 1;
+      }
+  }
   // 3. the rest of the gutter
   const int passes = p.dilate >= 0 ? p.dilate : atlas.padding + 2;
   dilate_image(img, std::move(covered), passes);

@@ -7,6 +7,10 @@
 
 #include "nodes/atlas.h"
 #include "nodes/atlas_metrics.h"
+#include "nodes/register.h"
+#include "framework/cache.h"
+#include "framework/executor.h"
+#include "framework/graph.h"
 #include "nodes/bake.h"
 #include "nodes/chart_flatten.h"
 #include "tests/nodes/atlas_testing.h"
@@ -289,4 +293,94 @@ TEST(Atlas, StretchOfAnIsometryIsOne) {
   EXPECT_NEAR(s.linf_stretch, 1.0, 1e-9);
   EXPECT_NEAR(s.area_distortion, 1.0, 1e-9);
   EXPECT_NEAR(s.scale_ratio, 1.0, 1e-9);
+}
+
+// ---- graph-level: cache keys and an end-to-end run through the executor --------------------
+
+namespace {
+
+struct AtlasGraph : ::testing::Test {
+  Registry reg;
+  std::filesystem::path dir = std::filesystem::temp_directory_path() / "patina_atlas_graph";
+  void SetUp() override {
+    std::filesystem::create_directories(dir);
+    register_types(reg);
+    for (const char* t : {"TriMesh", "Partition"})
+      if (!reg.type(t)) reg.add_type(ValueType{t, 1, "test stand-in", nullptr, nullptr});
+    register_atlas_nodes(reg);
+    NodeSpec load;
+    load.type = "test-mesh";
+    load.inputs = {{"path", "File", ""}};
+    load.outputs = {{"mesh", "TriMesh", ""}};
+    load.params = {ParamSpec::string("texture", "", "texture file next to the mesh")};
+    load.run = [](const NodeInputs& in, const ParamSet& ps, Context&) {
+      auto path = in.get<FileValue>("path").path;
+      std::string tex = ps.get_string("texture");
+      NodeOutputs out;
+      out["mesh"] = std::make_shared<TriMesh>(
+          load_obj(path.string(), tex.empty() ? "" : (path.parent_path() / tex).string()));
+      return out;
+    };
+    reg.add_node(load);
+    NodeSpec part;
+    part.type = "test-partition";
+    part.inputs = {{"mesh", "TriMesh", ""}};
+    part.outputs = {{"partition", "Partition", ""}};
+    part.run = [](const NodeInputs& in, const ParamSet&, Context&) {
+      NodeOutputs out;
+      out["partition"] = std::make_shared<Partition>(standin_partition(in.get<TriMesh>("mesh")));
+      return out;
+    };
+    reg.add_node(part);
+    write_image(grey(64), (dir / "edited.png").string());
+  }
+  static Image grey(int n) {
+    Image i;
+    i.width = i.height = n;
+    i.channels = 3;
+    i.pixels.assign(std::size_t(n) * n * 3, 0.5f);
+    return i;
+  }
+  Graph load(const std::vector<std::string>& sets = {}) {
+    const std::string text = "inputs:\n  mesh: " + data_path("bunny_small.obj") + "\n  edited: " +
+                             (dir / "edited.png").string() +
+                             "\nnodes:\n"
+                             "  load: {type: test-mesh, in: {path: inputs.mesh}}\n"
+                             "  pn: {type: test-partition, in: {mesh: load.mesh}}\n"
+                             "  atlas: {type: atlas, in: {mesh: load.mesh, partition: pn.partition}, params: {width: 64, height: 64, padding: 1}}\n"
+                             "  apply: {type: apply-atlas, in: {atlas: atlas.atlas, image: inputs.edited}}\n"
+                             "  am: {type: atlas-metrics, in: {mesh: load.mesh, atlas: atlas.atlas}}\n";
+    GraphOverrides o;
+    o.sets = sets;
+    return load_graph_text(text, "atlas-test.yaml", dir, reg, o);
+  }
+};
+
+}  // namespace
+
+TEST_F(AtlasGraph, CacheKeysFollowParameters) {
+  Cache cache(dir / "cache");
+  Executor ex(reg, cache);
+  auto k = ex.keys(load());
+  auto same = ex.keys(load({"atlas.threads=1", "apply.threads=2", "am.threads=1"}));
+  EXPECT_EQ(k, same);
+  auto wider = ex.keys(load({"atlas.width=128"}));
+  EXPECT_EQ(k.at("pn"), wider.at("pn"));
+  EXPECT_NE(k.at("atlas"), wider.at("atlas"));
+  EXPECT_NE(k.at("apply"), wider.at("apply"));
+  EXPECT_NE(k.at("am"), wider.at("am"));
+  auto relax = ex.keys(load({"atlas.relax=none"}));
+  EXPECT_NE(k.at("atlas"), relax.at("atlas"));
+  auto thr = ex.keys(load({"apply.threshold=0.1"}));
+  EXPECT_EQ(k.at("atlas"), thr.at("atlas"));
+  EXPECT_NE(k.at("apply"), thr.at("apply"));
+  auto nob = ex.keys(load({"am.baseline=false"}));
+  EXPECT_NE(k.at("am"), nob.at("am"));
+  // out-of-range parameters are refused with the range
+  try {
+    load({"atlas.padding=100"});
+    FAIL() << "no throw";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("padding"), std::string::npos) << e.what();
+  }
 }

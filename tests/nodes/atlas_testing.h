@@ -62,8 +62,27 @@ inline TriMesh load_obj(const std::string& path, const std::string& texture = ""
   return t;
 }
 
+// Laplacian smoothing of the face normals over edge neighbors (a stand-in for smooth-normals).
+inline std::vector<Vec3> smoothed_normals(const MeshArrays& m, int iterations) {
+  std::vector<Vec3> n = m.normals, next(n.size());
+  for (int it = 0; it < iterations; ++it) {
+    for (std::size_t f = 0; f < n.size(); ++f) {
+      Vec3 s = n[f] * m.areas[f];
+      for (int g : m.adjacent[f])
+        if (g >= 0) s += n[g] * m.areas[g];
+      const double l = s.norm();
+      next[f] = l > 0 ? Vec3(s / l) : n[f];
+    }
+    n.swap(next);
+  }
+  return n;
+}
+
+// A stand-in for P_N until normal-cvt lands: 26-direction labels of the smoothed normals,
+// split into components that do not cross `cuts` (constraint edges as clip boundaries).
 inline Partition standin_partition(const TriMesh& mesh, const std::vector<std::array<int, 2>>& cuts = {}) {
-  return direction_partition(MeshArrays::from(mesh), {}, cuts);
+  MeshArrays m = MeshArrays::from(mesh);
+  return direction_partition(m, smoothed_normals(m, 10), cuts);
 }
 
 struct SurfaceSample {
