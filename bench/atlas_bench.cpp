@@ -10,6 +10,8 @@
 
 #include <chrono>
 #include <ctime>
+
+#include <sys/resource.h>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -20,6 +22,11 @@
 #include "nodes/chart_flatten.h"
 #include "nodes/chart_pack.h"
 #include "tests/nodes/atlas_testing.h"
+#if __has_include("nodes/normal_cvt.h")
+#include "nodes/normal_cvt.h"
+#include "nodes/smooth_normals.h"
+#define PATINA_HAVE_NORMAL_CVT 1
+#endif
 
 using namespace patina;
 using namespace patina::testing;
@@ -60,22 +67,32 @@ TriMesh mesh_100k() {
 }
 
 TriMesh load_any(const std::string& name) {
-  if (name.size() > 4 && name.substr(name.size() - 4) == ".ply") {
-    TriMesh t;
-    if (!OpenMesh::IO::read_mesh(t.mesh, data_path(name))) throw IoError(name + ": cannot read");
-    t.mesh.update_face_normals();
-    t.source_name = name;
-    return t;
-  }
-  std::string tex;
-  if (name == "spot_triangulated.obj") tex = data_path("spot_texture.png");
-  if (name == "blub_triangulated.obj") tex = data_path("blub_texture.png");
-  return load_obj(data_path(name), tex);
+  LoadMeshOptions o;
+  if (name == "spot_triangulated.obj") o.texture = "spot_texture.png";
+  if (name == "blub_triangulated.obj") o.texture = "blub_texture.png";
+  return read_mesh(data_path(name), o);
+}
+
+// P_N (smooth-normals + normal-cvt) once the segmentation module is in the tree, else the
+// stand-in (26-direction labels of smoothed normals, connected components).
+const char* method_name() {
+#ifdef PATINA_HAVE_NORMAL_CVT
+  return "method (P_N)";
+#else
+  return "method (stand-in P_N)";
+#endif
+}
+Partition method_partition(const TriMesh& mesh) {
+#ifdef PATINA_HAVE_NORMAL_CVT
+  return normal_cvt(mesh, smooth_normals(mesh, {}), nullptr, {});
+#else
+  return standin_partition(mesh);
+#endif
 }
 
 void BM_Atlas100k(benchmark::State& state) {
   static TriMesh mesh = mesh_100k();
-  static Partition part = standin_partition(mesh);
+  static Partition part = method_partition(mesh);
   AtlasParams p;
   p.relax = state.range(0) ? ChartRelax::Lscm : ChartRelax::None;
   for (auto _ : state) {
@@ -89,7 +106,7 @@ BENCHMARK(BM_Atlas100k)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealT
 
 void BM_AtlasSpotTextured(benchmark::State& state) {
   static TriMesh mesh = load_any("spot_triangulated.obj");
-  static Partition part = standin_partition(mesh);
+  static Partition part = method_partition(mesh);
   for (auto _ : state) {
     Atlas a = make_atlas(mesh, part, {});
     benchmark::DoNotOptimize(a.image.pixels.data());
@@ -107,7 +124,7 @@ void print_results() {
   for (const char* name : {"bunny_small.obj", "spot_triangulated.obj", "blub_triangulated.obj", "fandisk.obj",
                            "demosthenes_lowres.obj", "bunny_closed.obj", "bun_zipper.ply", "100k"}) {
     TriMesh mesh = std::strcmp(name, "100k") == 0 ? mesh_100k() : load_any(name);
-    Partition part = standin_partition(mesh);
+    Partition part = method_partition(mesh);
     auto t0 = std::chrono::steady_clock::now();
     Atlas a = make_atlas(mesh, part, {});
     const double secs = seconds_since(t0);
@@ -116,7 +133,7 @@ void print_results() {
                   s.charts, s.l2_stretch, s.linf_stretch, s.area_distortion, s.packing_efficiency,
                   s.texels_per_unit, t >= 0 ? std::to_string(t).substr(0, 5).c_str() : "");
     };
-    row("method (stand-in P_N)", atlas_stats(a), secs);
+    row(method_name(), atlas_stats(a), secs);
     row("naive baseline", atlas_stats(naive_atlas(MeshArrays::from(mesh), a)), -1);
     AtlasParams proj;
     proj.relax = ChartRelax::None;
@@ -126,11 +143,17 @@ void print_results() {
   }
 }
 
+double cpu_seconds() {
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 void print_timing() {
   TriMesh mesh = mesh_100k();
-  Partition part = standin_partition(mesh);
-  std::printf("100k-face mesh: %zu faces, %d stand-in regions; 2048x2048, vertex colors baked\n", mesh.num_faces(),
-              part.num_regions);
+  Partition part = method_partition(mesh);
+  std::printf("100k-face mesh: %zu faces, %d regions (%s); 2048x2048, vertex colors baked\n", mesh.num_faces(),
+              part.num_regions, method_name());
   for (int run = 0; run < 3; ++run) {
     auto t0 = std::chrono::steady_clock::now();
     std::clock_t c0 = std::clock();
@@ -145,11 +168,13 @@ void print_timing() {
     const double t_bake = seconds_since(t1);
     const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
     auto t2 = std::chrono::steady_clock::now();
+    const double cpu0 = cpu_seconds();
     Atlas full = make_atlas(mesh, part, {});
     const double t_full = seconds_since(t2);
+    const double cpu_full = cpu_seconds() - cpu0;
     std::printf("run %d: arrays %.3f s, flatten %.3f s, flatten+pack %.3f s, bake %.3f s (cpu %.2f s for these); "
-                "make_atlas end to end %.3f s wall, %zu charts\n",
-                run, t_arrays, t_flat - t_arrays, t_layout, t_bake, cpu, t_full, full.charts.size());
+                "make_atlas end to end %.3f s wall, %.3f s cpu (user+sys, all threads), %zu charts\n",
+                run, t_arrays, t_flat - t_arrays, t_layout, t_bake, cpu, t_full, cpu_full, full.charts.size());
   }
 }
 

@@ -143,7 +143,7 @@ NodeSpec make_apply_atlas_spec() {
     p.threshold = ps.get_real("threshold");
     p.threads = int(ps.get_int("threads"));
     const auto& file = in.get<FileValue>("image");
-    Image img = read_image(file.path.string());
+    Image img = load_image(file.path.string());
     ApplyAtlasResult r = apply_atlas(in.get<Atlas>("atlas"), img, p);
     auto changes = std::make_shared<Metrics>();
     changes->data = std::move(r.changes);

@@ -258,8 +258,8 @@ void export_atlas_obj(const Atlas& a, const std::filesystem::path& obj, const Im
   const fs::path dir = obj.has_parent_path() ? obj.parent_path() : fs::path(".");
   std::string tex = image_name.empty() ? stem + "." + a.image_format : image_name;
   const fs::path mtl = dir / (stem + ".mtl");
-  write_image(image ? *image : a.image, (dir / tex).string());
-  write_image(chart_overlay(a), (dir / (stem + "_charts.png")).string());
+  save_image(image ? *image : a.image, (dir / tex).string());
+  save_image(chart_overlay(a), (dir / (stem + "_charts.png")).string());
   {
     std::ofstream out(mtl);
     if (!out) throw IoError(mtl.string() + ": cannot write");

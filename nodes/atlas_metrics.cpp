@@ -13,6 +13,8 @@ AtlasStats atlas_stats(const Atlas& a) {
   s.charts = int(a.charts.size());
   for (const auto& c : a.charts) s.relaxed_charts += c.relaxed ? 1 : 0;
   s.texels_per_unit = a.texels_per_unit;
+  s.width = a.image.width;
+  s.height = a.image.height;
   const std::size_t nf = a.faces.size();
   std::vector<double> a3(nf), auv(nf), l2sq(nf), linf(nf);
   double sum3 = 0, sumuv = 0;
@@ -73,7 +75,9 @@ nlohmann::json to_json(const AtlasStats& s) {
           {"area_distortion_max", s.area_distortion_max},
           {"scale_ratio", s.scale_ratio},
           {"packing_efficiency", s.packing_efficiency},
-          {"texels_per_unit", s.texels_per_unit}};
+          {"texels_per_unit", s.texels_per_unit},
+          {"width", s.width},
+          {"height", s.height}};
 }
 
 Atlas naive_atlas(const MeshArrays& m, const Atlas& like) {
@@ -84,7 +88,17 @@ Atlas naive_atlas(const MeshArrays& m, const Atlas& like) {
   p.padding = like.padding;
   p.min_cos = like.min_cos;
   p.relax = like.relax ? ChartRelax::Lscm : ChartRelax::None;
-  return make_atlas_layout(m, naive.labels, p);
+  // the baseline has more charts: if they do not fit the atlas' size, grow its image (its
+  // stretch does not depend on the size; its packing efficiency is then the one at that size)
+  for (;;) {
+    try {
+      return make_atlas_layout(m, naive.labels, p);
+    } catch (const InvalidInput&) {
+      if (p.width >= 16384 || p.height >= 16384) throw;
+      p.width = std::min(2 * p.width, 16384);
+      p.height = std::min(2 * p.height, 16384);
+    }
+  }
 }
 
 nlohmann::json atlas_metrics(const TriMesh& mesh, const Atlas& atlas, const AtlasMetricsParams& p) {

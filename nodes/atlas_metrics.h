@@ -22,6 +22,7 @@ struct AtlasStats {
   double scale_ratio = 0;        //!< layout area through the common scale / surface area (1 = exact)
   double packing_efficiency = 0; //!< chart texels / image texels
   double texels_per_unit = 0;
+  int width = 0, height = 0;     //!< image size (the baseline's grows if its charts do not fit)
 };
 
 AtlasStats atlas_stats(const Atlas& atlas);
@@ -35,7 +36,8 @@ struct AtlasMetricsParams {
 //! {"atlas": stats, "baseline": stats (if asked)}
 nlohmann::json atlas_metrics(const TriMesh& mesh, const Atlas& atlas, const AtlasMetricsParams& p = {});
 
-//! The naive baseline's atlas layout for `mesh`, with the sizes and settings of `like`.
+//! The naive baseline's atlas layout for `mesh`, with the sizes and settings of `like` (the
+//! image doubles until its charts fit).
 Atlas naive_atlas(const MeshArrays& mesh, const Atlas& like);
 
 NodeSpec make_atlas_metrics_spec();

@@ -20,7 +20,7 @@ void register_atlas_nodes(Registry& registry) {
   for (const char* ext : {".png", ".tif", ".tiff", ".exr"})
     registry.add_exporter(Atlas::kTypeName, ext, "the atlas image",
                           [](const Value& v, const std::filesystem::path& p) {
-                            write_image(value_as<Atlas>(v).image, p.string());
+                            save_image(value_as<Atlas>(v).image, p.string());
                           });
 
   registry.add_node(make_atlas_spec());

@@ -294,14 +294,10 @@ MeshArrays MeshArrays::from(const TriMesh& mesh) {
   for (auto v : mesh.mesh.vertices()) points[v.idx()] = mesh.mesh.point(v);
   std::vector<std::array<int, 3>> faces(mesh.mesh.n_faces());
   for (auto f : mesh.mesh.faces()) {
-    int k = 0;
-    for (auto v : mesh.mesh.fv_range(f)) {
-      if (k < 3) faces[f.idx()][k] = v.idx();
-      ++k;
-    }
-    if (k != 3)
+    if (mesh.mesh.valence(f) != 3)
       throw InvalidInput(mesh.source_name + ": face " + std::to_string(f.idx()) + " has " +
-                         std::to_string(k) + " vertices; the atlas needs a triangle mesh");
+                         std::to_string(mesh.mesh.valence(f)) + " vertices; the atlas needs a triangle mesh");
+    faces[f.idx()] = mesh.face_vertices(f.idx());  // stored order: corner_uvs follow it
   }
   return from(std::move(points), std::move(faces));
 }

@@ -11,7 +11,7 @@
 
 namespace patina {
 
-Image read_image(const std::string& path) {
+Image load_image(const std::string& path) {
   auto in = OIIO::ImageInput::open(path);
   if (!in) {
     throw IoError(path + ": cannot read image (" + OIIO::geterror() +
@@ -45,7 +45,7 @@ Image read_image(const std::string& path) {
   return img;
 }
 
-void write_image(const Image& image, const std::string& path) {
+void save_image(const Image& image, const std::string& path) {
   if (image.width <= 0 || image.height <= 0 || image.channels <= 0 ||
       image.pixels.size() != std::size_t(image.width) * image.height * image.channels) {
     throw InvalidInput(path + ": refusing to write an empty or inconsistent image (" +

@@ -1,7 +1,9 @@
 #pragma once
 //! Reading and writing `Image` values through OpenImageIO (any format it reads; PNG, TIFF,
 //! EXR, ... by extension when writing). Values are floats in [0, 1], rows top first.
-//! Also: the texture samplers shared by bake, apply-atlas and the metrics.
+//! Also: the texture samplers shared by bake, apply-atlas and the metrics. (nodes/mesh_io.h
+//! has an 8-bit-only read_image/write_image pair of the io module; these names differ so
+//! both link.)
 //! \throw IoError when a file cannot be read or written, with the path and OIIO's reason.
 #include <string>
 
@@ -10,11 +12,11 @@
 namespace patina {
 
 //! Reads an image as float RGB / RGBA (grey is expanded to RGB; extra channels dropped).
-Image read_image(const std::string& path);
+Image load_image(const std::string& path);
 
 //! Writes by extension: .png / .jpg 8-bit, .tif / .tiff 16-bit, .exr half float.
 //! Values are clamped to [0, 1] for the integer formats.
-void write_image(const Image& image, const std::string& path);
+void save_image(const Image& image, const std::string& path);
 
 //! What a sampler does with (u, v) outside [0, 1].
 enum class UvWrap { Clamp, Repeat };

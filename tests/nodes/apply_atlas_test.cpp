@@ -76,8 +76,8 @@ TEST(ApplyAtlas, PaintedDiskChangesOnlyItsChartAndMatchesItsArea) {
     }
   // through a file, as a restorer would
   auto path = std::filesystem::temp_directory_path() / "patina_apply_disk.png";
-  write_image(edited, path.string());
-  Image back = read_image(path.string());
+  save_image(edited, path.string());
+  Image back = load_image(path.string());
   ApplyAtlasResult r = apply_atlas(a, back, {});
   EXPECT_EQ(r.changes["charts_changed"].get<int>(), 1) << r.changes.dump();
   EXPECT_EQ(r.changes["changed_charts"][0].get<int>(), disk.chart);
@@ -147,5 +147,5 @@ TEST(ApplyAtlas, RejectsAResizedImage) {
   } catch (const InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("64x64 but the atlas is 512x512"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(read_image("/nonexistent/edited.png"), IoError);
+  EXPECT_THROW(load_image("/nonexistent/edited.png"), IoError);
 }

@@ -88,7 +88,11 @@ TEST(Atlas, FaceOrderMatchesFile) {
 }
 
 TEST(Atlas, SpotLayoutIsValidAndBakesFaithfully) {
-  auto mesh = load_obj(data_path("spot_triangulated.obj"), data_path("spot_texture.png"));
+  LoadMeshOptions o;
+  o.texture = "spot_texture.png";
+  auto mesh = read_mesh(data_path("spot_triangulated.obj"), o);
+  ASSERT_EQ(mesh.corner_uvs.size(), 3 * mesh.num_faces());
+  ASSERT_EQ(mesh.texture.width, 1024);
   Partition part = standin_partition(mesh);
   AtlasParams p;
   Atlas a = make_atlas(mesh, part, p);
@@ -102,7 +106,10 @@ TEST(Atlas, SpotLayoutIsValidAndBakesFaithfully) {
 }
 
 TEST(Atlas, BlubBakesFaithfully) {
-  auto mesh = load_obj(data_path("blub_triangulated.obj"), data_path("blub_texture.png"));
+  LoadMeshOptions o;
+  o.texture = "blub_texture.png";
+  auto mesh = read_mesh(data_path("blub_triangulated.obj"), o);
+  ASSERT_EQ(mesh.texture.width, 2048);
   Partition part = standin_partition(mesh);
   Atlas a = make_atlas(mesh, part, {});
   expect_valid_layout(a, 1);
@@ -221,7 +228,7 @@ TEST(Atlas, ExportWritesObjMtlImageAndOverlay) {
   t.image_format = "exr";
   export_atlas_obj(t, dir / "spot_exr.obj");
   EXPECT_TRUE(std::filesystem::exists(dir / "spot_exr.exr"));
-  Image exr = read_image((dir / "spot_exr.exr").string());
+  Image exr = load_image((dir / "spot_exr.exr").string());
   EXPECT_NEAR(exr.at(100, 100, 1), a.image.at(100, 100, 1), 1e-3);
   Image overlay = chart_overlay(a);
   EXPECT_EQ(overlay.channels, 4);
@@ -304,24 +311,8 @@ struct AtlasGraph : ::testing::Test {
   std::filesystem::path dir = std::filesystem::temp_directory_path() / "patina_atlas_graph";
   void SetUp() override {
     std::filesystem::create_directories(dir);
-    register_types(reg);
-    for (const char* t : {"TriMesh", "Partition"})
-      if (!reg.type(t)) reg.add_type(ValueType{t, 1, "test stand-in", nullptr, nullptr});
-    register_atlas_nodes(reg);
-    NodeSpec load;
-    load.type = "test-mesh";
-    load.inputs = {{"path", "File", ""}};
-    load.outputs = {{"mesh", "TriMesh", ""}};
-    load.params = {ParamSpec::string("texture", "", "texture file next to the mesh")};
-    load.run = [](const NodeInputs& in, const ParamSet& ps, Context&) {
-      auto path = in.get<FileValue>("path").path;
-      std::string tex = ps.get_string("texture");
-      NodeOutputs out;
-      out["mesh"] = std::make_shared<TriMesh>(
-          load_obj(path.string(), tex.empty() ? "" : (path.parent_path() / tex).string()));
-      return out;
-    };
-    reg.add_node(load);
+    register_all(reg);
+    // a stand-in for normal-cvt until the segmentation module lands
     NodeSpec part;
     part.type = "test-partition";
     part.inputs = {{"mesh", "TriMesh", ""}};
@@ -332,7 +323,7 @@ struct AtlasGraph : ::testing::Test {
       return out;
     };
     reg.add_node(part);
-    write_image(grey(64), (dir / "edited.png").string());
+    save_image(grey(64), (dir / "edited.png").string());
   }
   static Image grey(int n) {
     Image i;
@@ -345,7 +336,7 @@ struct AtlasGraph : ::testing::Test {
     const std::string text = "inputs:\n  mesh: " + data_path("bunny_small.obj") + "\n  edited: " +
                              (dir / "edited.png").string() +
                              "\nnodes:\n"
-                             "  load: {type: test-mesh, in: {path: inputs.mesh}}\n"
+                             "  load: {type: load-mesh, in: {path: inputs.mesh}}\n"
                              "  pn: {type: test-partition, in: {mesh: load.mesh}}\n"
                              "  atlas: {type: atlas, in: {mesh: load.mesh, partition: pn.partition}, params: {width: 64, height: 64, padding: 1}}\n"
                              "  apply: {type: apply-atlas, in: {atlas: atlas.atlas, image: inputs.edited}}\n"
@@ -383,4 +374,33 @@ TEST_F(AtlasGraph, CacheKeysFollowParameters) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("padding"), std::string::npos) << e.what();
   }
+}
+
+TEST_F(AtlasGraph, RunsEndToEndAndExports) {
+  Cache cache(dir / "cache_run");
+  Executor ex(reg, cache);
+  ExecOptions o;
+  o.progress = false;
+  o.summary = false;
+  o.targets = {"atlas", "apply", "am"};  // values are kept for targets
+  auto r = ex.run(load(), o);
+  ASSERT_TRUE(r.ok());
+  const auto& atlas = value_as<Atlas>(*r.values.at("atlas").at("atlas"));
+  EXPECT_EQ(atlas.width(), 64);
+  const auto& changes = value_as<Metrics>(*r.values.at("apply").at("changes"));
+  EXPECT_GT(changes.data["charts_changed"].get<int>(), 0);  // a flat grey image differs from the bake
+  const auto& m = value_as<Metrics>(*r.values.at("am").at("metrics"));
+  EXPECT_TRUE(m.data.contains("baseline"));
+  // a second run is all cache hits (the Atlas type round-trips through the cache)
+  auto again = ex.run(load(), o);
+  EXPECT_EQ(again.node("atlas")->status, NodeStatus::Hit);
+  const auto& cached = value_as<Atlas>(*again.values.at("atlas").at("atlas"));
+  EXPECT_EQ(cached.corner_uvs, atlas.corner_uvs);
+  // the registered .obj exporter writes the bundle
+  const Exporter* e = reg.exporter("Atlas", ".obj");
+  ASSERT_NE(e, nullptr);
+  (*e)(atlas, dir / "bundle.obj");
+  EXPECT_TRUE(std::filesystem::exists(dir / "bundle.mtl"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "bundle.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "bundle_charts.png"));
 }

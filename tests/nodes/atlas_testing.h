@@ -56,7 +56,7 @@ inline TriMesh load_obj(const std::string& path, const std::string& texture = ""
       for (int k : f) t.corner_uvs.push_back(k >= 0 ? vts[k] : Vec2(0, 0));
   }
   if (!texture.empty()) {
-    t.texture = read_image(texture);
+    t.texture = load_image(texture);
     t.texture_name = texture;
   }
   return t;

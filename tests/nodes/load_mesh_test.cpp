@@ -387,7 +387,7 @@ Image checker(int w, int h) {
 
 TEST(LoadMesh, ObjMaterialTexture) {
   TempDir d;
-  write_image(checker(4, 2), d.file("tex.png"));
+  save_image(checker(4, 2), d.file("tex.png"));
   d.write("mat.mtl", "newmtl m\nKd 1 1 1\nmap_Kd tex.png\n");
   auto path = d.write("tex.obj", "mtllib mat.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
                                  "usemtl m\nf 1/1 2/2 3/3\n");
@@ -417,7 +417,7 @@ TEST(LoadMesh, MissingMaterialIsAWarning) {
 TEST(LoadMesh, TextureOption) {
   TempDir d;
   fs::create_directories(d.path() / "img");
-  write_image(checker(2, 2), d.file("img/t.png"));
+  save_image(checker(2, 2), d.file("img/t.png"));
   auto path = d.write("uv.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
   LoadMeshOptions o;
   o.texture = "img/t.png";  // relative to the mesh's folder
