@@ -421,7 +421,7 @@ Image checker(int w, int h) {
 
 TEST(LoadMesh, ObjMaterialTexture) {
   TempDir d;
-  save_image(checker(4, 2), d.file("tex.png"));
+  write_image(checker(4, 2), d.file("tex.png"));
   d.write("mat.mtl", "newmtl m\nKd 1 1 1\nmap_Kd tex.png\n");
   auto path = d.write("tex.obj", "mtllib mat.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
                                  "usemtl m\nf 1/1 2/2 3/3\n");
@@ -473,7 +473,7 @@ TEST(LoadMesh, MissingMaterialIsAWarning) {
 TEST(LoadMesh, TextureOption) {
   TempDir d;
   fs::create_directories(d.path() / "img");
-  save_image(checker(2, 2), d.file("img/t.png"));
+  write_image(checker(2, 2), d.file("img/t.png"));
   auto path = d.write("uv.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
   LoadMeshOptions o;
   o.texture = "img/t.png";  // relative to the mesh's folder

@@ -284,7 +284,7 @@ TEST_F(ExportDir, EveryTypeExports) {
   img.width = 2, img.height = 2, img.channels = 3;
   img.pixels.assign(12, 0.5f);
   export_as(img, ".png", file("i.png"));
-  auto back = load_image(file("i.png").string());
+  auto back = read_image(file("i.png").string());
   EXPECT_EQ(back.width, 2);
   EXPECT_NEAR(back.pixels[0], 0.5, 1.0 / 255);
 }
