@@ -1,0 +1,448 @@
+#include "nodes/multires_analysis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include <Eigen/SparseCholesky>
+#include <opensubdiv/far/primvarRefiner.h>
+#include <opensubdiv/far/topologyDescriptor.h>
+#include <opensubdiv/far/topologyRefinerFactory.h>
+#include <tbb/parallel_for.h>
+
+#include "framework/errors.h"
+
+namespace patina {
+
+namespace osd = OpenSubdiv::Far;
+namespace sdc = OpenSubdiv::Sdc;
+
+namespace {
+
+// Primvar types for OpenSubdiv's PrimvarRefiner (Clear + AddWithWeight).
+struct OsdPoint {
+  double x[3] = {0, 0, 0};
+  void Clear() { x[0] = x[1] = x[2] = 0; }
+  void AddWithWeight(const OsdPoint& s, double w) {
+    x[0] += w * s.x[0];
+    x[1] += w * s.x[1];
+    x[2] += w * s.x[2];
+  }
+};
+static_assert(sizeof(OsdPoint) == sizeof(Vec3));
+
+// A row of the refinement matrix: the weights of the coarse vertices.
+struct OsdRow {
+  std::vector<std::pair<int, double>> w;
+  void Clear() { w.clear(); }
+  void AddWithWeight(const OsdRow& s, double weight) {
+    for (const auto& [j, ws] : s.w) w.emplace_back(j, ws * weight);
+  }
+};
+
+struct OsdFaceId {
+  int id = -1;
+  void Clear() { id = -1; }
+  void AddWithWeight(const OsdFaceId& s, double) { id = s.id; }
+};
+
+Vec3 newell(const std::vector<Vec3>& p, osd::ConstIndexArray fv) {
+  Vec3 n(0, 0, 0);
+  const int k = fv.size();
+  if (k == 4) return OpenMesh::cross(p[fv[2]] - p[fv[0]], p[fv[3]] - p[fv[1]]);
+  for (int i = 0; i < k; ++i) n += OpenMesh::cross(p[fv[i]], p[fv[(i + 1) % k]]);
+  return n;
+}
+
+// An orthonormal frame from a normal and a tangent hint; falls back to world axes when
+// either is degenerate (the same rule in analysis and synthesis keeps the round trip exact).
+Frame make_frame(Vec3 n, Vec3 t) {
+  Frame f;
+  const double nl = n.norm();
+  if (!(nl > 1e-300) || !std::isfinite(nl)) return f;
+  n /= nl;
+  t -= n * OpenMesh::dot(t, n);
+  double tl = t.norm();
+  if (!(tl > 1e-12 * std::max(1.0, nl)) || !std::isfinite(tl)) {
+    // the world axis least aligned with n
+    const int a = std::fabs(n[0]) <= std::fabs(n[1]) && std::fabs(n[0]) <= std::fabs(n[2]) ? 0
+                  : std::fabs(n[1]) <= std::fabs(n[2])                                 ? 1
+                                                                                        : 2;
+    t = Vec3(0, 0, 0);
+    t[a] = 1;
+    t -= n * OpenMesh::dot(t, n);
+    tl = t.norm();
+  }
+  f.n = n;
+  f.u = t / tl;
+  f.v = OpenMesh::cross(f.n, f.u);
+  return f;
+}
+
+}  // namespace
+
+struct CatmarkHierarchy::Impl {
+  std::unique_ptr<osd::TopologyRefiner> refiner;
+  int levels = 1;
+  std::vector<std::vector<std::pair<ParentKind, int>>> parents;  // per level l: parents of l+1
+};
+
+CatmarkHierarchy::CatmarkHierarchy(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+CatmarkHierarchy::~CatmarkHierarchy() = default;
+CatmarkHierarchy::CatmarkHierarchy(CatmarkHierarchy&&) noexcept = default;
+CatmarkHierarchy& CatmarkHierarchy::operator=(CatmarkHierarchy&&) noexcept = default;
+
+CatmarkHierarchy::CatmarkHierarchy(int num_vertices, const std::vector<std::vector<int>>& faces,
+                                   const std::vector<std::array<int, 2>>& creases, int num_levels) {
+  if (num_levels < 1 || num_levels > 10)
+    throw InvalidInput("multires: levels must be in [1, 10], got " + std::to_string(num_levels));
+  if (faces.empty()) throw InvalidInput("multires: the control mesh has no faces");
+  std::vector<int> counts, indices;
+  counts.reserve(faces.size());
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    if (faces[f].size() < 3)
+      throw InvalidInput("multires: control face " + std::to_string(f) + " has " +
+                         std::to_string(faces[f].size()) + " vertices (need >= 3)");
+    counts.push_back(int(faces[f].size()));
+    for (int v : faces[f]) {
+      if (v < 0 || v >= num_vertices)
+        throw InvalidInput("multires: control face " + std::to_string(f) + " has vertex id " +
+                           std::to_string(v) + " outside [0, " + std::to_string(num_vertices) + ")");
+      indices.push_back(v);
+    }
+  }
+  std::vector<int> crease_idx;
+  std::vector<float> crease_w;
+  for (const auto& c : creases) {
+    if (c[0] < 0 || c[0] >= num_vertices || c[1] < 0 || c[1] >= num_vertices)
+      throw InvalidInput("multires: crease (" + std::to_string(c[0]) + ", " + std::to_string(c[1]) +
+                         ") has a vertex id outside [0, " + std::to_string(num_vertices) + ")");
+    crease_idx.push_back(c[0]);
+    crease_idx.push_back(c[1]);
+    crease_w.push_back(sdc::Crease::SHARPNESS_INFINITE);
+  }
+  osd::TopologyDescriptor desc;
+  desc.numVertices = num_vertices;
+  desc.numFaces = int(faces.size());
+  desc.numVertsPerFace = counts.data();
+  desc.vertIndicesPerFace = indices.data();
+  desc.numCreases = int(creases.size());
+  desc.creaseVertexIndexPairs = crease_idx.data();
+  desc.creaseWeights = crease_w.data();
+  sdc::Options opts;
+  opts.SetVtxBoundaryInterpolation(sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER);
+  using Factory = osd::TopologyRefinerFactory<osd::TopologyDescriptor>;
+  auto impl = std::make_unique<Impl>();
+  impl->refiner.reset(Factory::Create(desc, Factory::Options(sdc::SCHEME_CATMARK, opts)));
+  if (!impl->refiner)
+    throw InvalidInput("multires: OpenSubdiv rejected the control mesh (" + std::to_string(num_vertices) +
+                       " vertices, " + std::to_string(faces.size()) +
+                       " faces): check for non-manifold or inconsistently oriented faces");
+  // a crease pair that is not an edge is silently ignored by OpenSubdiv: reject it instead
+  const auto& base = impl->refiner->GetLevel(0);
+  for (const auto& c : creases)
+    if (base.FindEdge(c[0], c[1]) < 0)
+      throw InvalidInput("multires: crease (" + std::to_string(c[0]) + ", " + std::to_string(c[1]) +
+                         ") is not an edge of the control mesh");
+  impl->levels = num_levels;
+  if (num_levels > 1) {
+    osd::TopologyRefiner::UniformOptions uo(num_levels - 1);
+    uo.fullTopologyInLastLevel = true;
+    impl->refiner->RefineUniform(uo);
+  }
+  for (int l = 0; l + 1 < num_levels; ++l) {
+    const auto& lev = impl->refiner->GetLevel(l);
+    std::vector<std::pair<ParentKind, int>> par(impl->refiner->GetLevel(l + 1).GetNumVertices(),
+                                                {ParentKind::Vertex, -1});
+    for (int f = 0; f < lev.GetNumFaces(); ++f) par[lev.GetFaceChildVertex(f)] = {ParentKind::Face, f};
+    for (int e = 0; e < lev.GetNumEdges(); ++e) par[lev.GetEdgeChildVertex(e)] = {ParentKind::Edge, e};
+    for (int v = 0; v < lev.GetNumVertices(); ++v) {
+      const int c = lev.GetVertexChildVertex(v);
+      if (c >= 0) par[c] = {ParentKind::Vertex, v};
+    }
+    impl->parents.push_back(std::move(par));
+  }
+  impl_ = std::move(impl);
+}
+
+CatmarkHierarchy CatmarkHierarchy::from_quads(int num_vertices, const std::vector<std::array<int, 4>>& faces,
+                                              const std::vector<std::array<int, 2>>& creases, int num_levels) {
+  std::vector<std::vector<int>> polys(faces.size());
+  for (std::size_t f = 0; f < faces.size(); ++f) polys[f].assign(faces[f].begin(), faces[f].end());
+  return CatmarkHierarchy(num_vertices, polys, creases, num_levels);
+}
+
+int CatmarkHierarchy::num_levels() const { return impl_->levels; }
+int CatmarkHierarchy::num_vertices(int level) const { return impl_->refiner->GetLevel(level).GetNumVertices(); }
+int CatmarkHierarchy::num_faces(int level) const { return impl_->refiner->GetLevel(level).GetNumFaces(); }
+
+std::vector<std::vector<int>> CatmarkHierarchy::faces(int level) const {
+  const auto& lev = impl_->refiner->GetLevel(level);
+  std::vector<std::vector<int>> out(lev.GetNumFaces());
+  for (int f = 0; f < lev.GetNumFaces(); ++f) {
+    auto fv = lev.GetFaceVertices(f);
+    out[f].assign(fv.begin(), fv.end());
+  }
+  return out;
+}
+
+std::vector<std::array<int, 4>> CatmarkHierarchy::quads(int level) const {
+  const auto& lev = impl_->refiner->GetLevel(level);
+  std::vector<std::array<int, 4>> out(lev.GetNumFaces());
+  for (int f = 0; f < lev.GetNumFaces(); ++f) {
+    auto fv = lev.GetFaceVertices(f);
+    if (fv.size() != 4)
+      throw InvalidInput("multires: face " + std::to_string(f) + " of level " + std::to_string(level) +
+                         " has " + std::to_string(fv.size()) + " vertices, expected a quad");
+    out[f] = {fv[0], fv[1], fv[2], fv[3]};
+  }
+  return out;
+}
+
+std::vector<std::array<int, 2>> CatmarkHierarchy::edges(int level) const {
+  const auto& lev = impl_->refiner->GetLevel(level);
+  std::vector<std::array<int, 2>> out(lev.GetNumEdges());
+  for (int e = 0; e < lev.GetNumEdges(); ++e) {
+    auto ev = lev.GetEdgeVertices(e);
+    out[e] = {ev[0], ev[1]};
+  }
+  return out;
+}
+
+std::vector<std::array<int, 2>> CatmarkHierarchy::creases(int level) const {
+  const auto& lev = impl_->refiner->GetLevel(level);
+  std::vector<std::array<int, 2>> out;
+  for (int e = 0; e < lev.GetNumEdges(); ++e) {
+    if (lev.GetEdgeSharpness(e) >= sdc::Crease::SHARPNESS_INFINITE) {
+      auto ev = lev.GetEdgeVertices(e);
+      out.push_back({std::min(ev[0], ev[1]), std::max(ev[0], ev[1])});
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<int> CatmarkHierarchy::face_ancestors(int level) const {
+  std::vector<OsdFaceId> ids(num_faces(0));
+  for (std::size_t f = 0; f < ids.size(); ++f) ids[f].id = int(f);
+  osd::PrimvarRefinerReal<double> pr(*impl_->refiner);
+  for (int l = 1; l <= level; ++l) {
+    std::vector<OsdFaceId> next(num_faces(l));
+    OsdFaceId* dst = next.data();
+    pr.InterpolateFaceUniform(l, ids.data(), dst);
+    ids = std::move(next);
+  }
+  std::vector<int> out(ids.size());
+  for (std::size_t f = 0; f < ids.size(); ++f) out[f] = ids[f].id;
+  return out;
+}
+
+std::vector<std::pair<ParentKind, int>> CatmarkHierarchy::vertex_parents(int level) const {
+  return impl_->parents.at(level);
+}
+
+std::vector<int> CatmarkHierarchy::vertex_children(int level) const {
+  const auto& lev = impl_->refiner->GetLevel(level);
+  std::vector<int> out(lev.GetNumVertices());
+  for (int v = 0; v < lev.GetNumVertices(); ++v) out[v] = lev.GetVertexChildVertex(v);
+  return out;
+}
+
+std::vector<std::vector<int>> CatmarkHierarchy::face_children(int level) const {
+  const auto& lev = impl_->refiner->GetLevel(level);
+  std::vector<std::vector<int>> out(lev.GetNumFaces());
+  for (int f = 0; f < lev.GetNumFaces(); ++f) {
+    auto c = lev.GetFaceChildFaces(f);
+    out[f].assign(c.begin(), c.end());
+  }
+  return out;
+}
+
+std::vector<std::vector<int>> CatmarkHierarchy::face_edges(int level) const {
+  const auto& lev = impl_->refiner->GetLevel(level);
+  std::vector<std::vector<int>> out(lev.GetNumFaces());
+  for (int f = 0; f < lev.GetNumFaces(); ++f) {
+    auto c = lev.GetFaceEdges(f);
+    out[f].assign(c.begin(), c.end());
+  }
+  return out;
+}
+
+std::vector<Vec3> CatmarkHierarchy::subdivide(int level, const std::vector<Vec3>& points) const {
+  if (level < 0 || level + 1 >= impl_->levels)
+    throw InvalidInput("multires: cannot subdivide level " + std::to_string(level) + " of a " +
+                       std::to_string(impl_->levels) + "-level hierarchy");
+  if (int(points.size()) != num_vertices(level))
+    throw InvalidInput("multires: level " + std::to_string(level) + " has " + std::to_string(num_vertices(level)) +
+                       " vertices, got " + std::to_string(points.size()) + " points");
+  std::vector<Vec3> out(num_vertices(level + 1));
+  osd::PrimvarRefinerReal<double> pr(*impl_->refiner);
+  const OsdPoint* src = reinterpret_cast<const OsdPoint*>(points.data());
+  OsdPoint* dst = reinterpret_cast<OsdPoint*>(out.data());
+  pr.Interpolate(level + 1, src, dst);
+  return out;
+}
+
+Eigen::SparseMatrix<double> CatmarkHierarchy::refinement_matrix(int level) const {
+  const int n0 = num_vertices(level), n1 = num_vertices(level + 1);
+  std::vector<OsdRow> src(n0), dst(n1);
+  for (int i = 0; i < n0; ++i) src[i].w.emplace_back(i, 1.0);
+  osd::PrimvarRefinerReal<double> pr(*impl_->refiner);
+  OsdRow* d = dst.data();
+  pr.Interpolate(level + 1, src.data(), d);
+  std::vector<Eigen::Triplet<double>> trip;
+  for (int r = 0; r < n1; ++r)
+    for (const auto& [j, w] : dst[r].w) trip.emplace_back(r, j, w);
+  Eigen::SparseMatrix<double> m(n1, n0);
+  m.setFromTriplets(trip.begin(), trip.end());
+  return m;
+}
+
+std::vector<Vec3> CatmarkHierarchy::limit(const std::vector<Vec3>& finest) const {
+  const int last = impl_->levels - 1;
+  if (int(finest.size()) != num_vertices(last))
+    throw InvalidInput("multires: limit needs " + std::to_string(num_vertices(last)) + " finest points, got " +
+                       std::to_string(finest.size()));
+  std::vector<Vec3> out(finest.size());
+  osd::PrimvarRefinerReal<double> pr(*impl_->refiner);
+  const OsdPoint* src = reinterpret_cast<const OsdPoint*>(finest.data());
+  OsdPoint* dst = reinterpret_cast<OsdPoint*>(out.data());
+  pr.Limit(src, dst);
+  return out;
+}
+
+std::vector<Frame> CatmarkHierarchy::frames(int level, const std::vector<Vec3>& p) const {
+  const auto& lev = impl_->refiner->GetLevel(level);
+  const auto& par = impl_->parents.at(level);
+  std::vector<Frame> out(par.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, par.size(), 4096), [&](const auto& range) {
+    for (std::size_t w = range.begin(); w < range.end(); ++w) {
+      const auto [kind, idx] = par[w];
+      Vec3 n(0, 0, 0), t(0, 0, 0);
+      if (kind == ParentKind::Face) {
+        auto fv = lev.GetFaceVertices(idx);
+        n = newell(p, fv);
+        t = p[fv[1]] - p[fv[0]];
+      } else if (kind == ParentKind::Edge) {
+        for (int f : lev.GetEdgeFaces(idx)) {
+          Vec3 fn = newell(p, lev.GetFaceVertices(f));
+          const double l = fn.norm();
+          if (l > 0) n += fn / l;
+        }
+        auto ev = lev.GetEdgeVertices(idx);
+        t = p[ev[1]] - p[ev[0]];
+      } else {
+        for (int f : lev.GetVertexFaces(idx)) {
+          Vec3 fn = newell(p, lev.GetFaceVertices(f));
+          const double l = fn.norm();
+          if (l > 0) n += fn / l;
+        }
+        auto ve = lev.GetVertexEdges(idx);
+        if (ve.size() > 0) {
+          auto ev = lev.GetEdgeVertices(ve[0]);
+          const int o = ev[0] == idx ? ev[1] : ev[0];
+          t = p[o] - p[idx];
+        }
+      }
+      out[w] = make_frame(n, t);
+    }
+  });
+  return out;
+}
+
+CatmarkHierarchy hierarchy_of(const MultiresSurface& s) {
+  if (s.levels.empty()) throw InvalidInput("multires: the surface has no levels");
+  return CatmarkHierarchy::from_quads(int(s.levels[0].points.size()), s.levels[0].faces, s.creases,
+                                      int(s.levels.size()));
+}
+
+namespace {
+
+std::vector<Vec3> least_squares_coarsen(const CatmarkHierarchy& h, int level, const std::vector<Vec3>& fine) {
+  const Eigen::SparseMatrix<double> r = h.refinement_matrix(level);
+  const Eigen::SparseMatrix<double> rt = r.transpose();
+  const Eigen::SparseMatrix<double> a = rt * r;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(a);
+  if (solver.info() != Eigen::Success)
+    throw SolverError("multires analysis: the normal equations of level " + std::to_string(level) +
+                      " are singular (" + std::to_string(a.rows()) + " unknowns); try analysis: restriction");
+  Eigen::MatrixXd b(fine.size(), 3);
+  for (std::size_t i = 0; i < fine.size(); ++i)
+    for (int c = 0; c < 3; ++c) b(i, c) = fine[i][c];
+  const Eigen::MatrixXd x = solver.solve(rt * b);
+  if (solver.info() != Eigen::Success || !x.allFinite())
+    throw SolverError("multires analysis: least-squares solve of level " + std::to_string(level) + " failed");
+  std::vector<Vec3> out(x.rows());
+  for (Eigen::Index i = 0; i < x.rows(); ++i) out[i] = Vec3(x(i, 0), x(i, 1), x(i, 2));
+  return out;
+}
+
+}  // namespace
+
+MultiresSurface analyze(const CatmarkHierarchy& h, const std::vector<Vec3>& finest,
+                        const std::vector<std::array<int, 4>>& level0_faces,
+                        const std::vector<std::array<int, 2>>& creases, AnalysisMethod method) {
+  const int nl = h.num_levels();
+  if (int(finest.size()) != h.num_vertices(nl - 1))
+    throw InvalidInput("multires analysis: the finest level has " + std::to_string(h.num_vertices(nl - 1)) +
+                       " vertices, got " + std::to_string(finest.size()) + " points");
+  std::vector<std::vector<Vec3>> p(nl);
+  p[nl - 1] = finest;
+  for (int l = nl - 2; l >= 0; --l) {
+    if (method == AnalysisMethod::LeastSquares) {
+      p[l] = least_squares_coarsen(h, l, p[l + 1]);
+    } else {
+      const auto child = h.vertex_children(l);
+      p[l].resize(child.size());
+      for (std::size_t v = 0; v < child.size(); ++v) p[l][v] = p[l + 1][child[v]];
+    }
+  }
+  MultiresSurface s;
+  s.levels.resize(nl);
+  s.details.resize(nl);
+  s.creases = creases;
+  s.levels[0].points = p[0];
+  s.levels[0].faces = level0_faces;
+  // details in synthesis order, against the synthesized coarser level, so that synthesis
+  // repeats exactly the same floating-point operations
+  for (int l = 0; l + 1 < nl; ++l) {
+    const auto& coarse = s.levels[l].points;
+    const std::vector<Vec3> smooth = h.subdivide(l, coarse);
+    const std::vector<Frame> fr = h.frames(l, coarse);
+    auto& d = s.details[l + 1];
+    auto& next = s.levels[l + 1].points;
+    d.resize(smooth.size());
+    next.resize(smooth.size());
+    for (std::size_t w = 0; w < smooth.size(); ++w) {
+      d[w] = fr[w].to_local(p[l + 1][w] - smooth[w]);
+      next[w] = smooth[w] + fr[w].to_world(d[w]);
+    }
+    s.levels[l + 1].faces = h.quads(l + 1);
+  }
+  return s;
+}
+
+void synthesize(const CatmarkHierarchy& h, MultiresSurface& s, int from_level) {
+  const int nl = h.num_levels();
+  if (int(s.levels.size()) != nl || int(s.details.size()) != nl)
+    throw InvalidInput("multires synthesis: the surface has " + std::to_string(s.levels.size()) + " levels and " +
+                       std::to_string(s.details.size()) + " detail levels, the hierarchy " + std::to_string(nl));
+  if (from_level < 0 || from_level >= nl)
+    throw InvalidInput("multires synthesis: level " + std::to_string(from_level) + " outside [0, " +
+                       std::to_string(nl) + ")");
+  for (int l = from_level; l + 1 < nl; ++l) {
+    const auto& coarse = s.levels[l].points;
+    const std::vector<Vec3> smooth = h.subdivide(l, coarse);
+    const std::vector<Frame> fr = h.frames(l, coarse);
+    const auto& d = s.details[l + 1];
+    if (d.size() != smooth.size())
+      throw InvalidInput("multires synthesis: level " + std::to_string(l + 1) + " has " + std::to_string(d.size()) +
+                         " details for " + std::to_string(smooth.size()) + " vertices");
+    auto& next = s.levels[l + 1].points;
+    next.resize(smooth.size());
+    for (std::size_t w = 0; w < smooth.size(); ++w) next[w] = smooth[w] + fr[w].to_world(d[w]);
+    if (s.levels[l + 1].faces.empty()) s.levels[l + 1].faces = h.quads(l + 1);
+  }
+}
+
+}  // namespace patina
