@@ -1,0 +1,318 @@
+#include "nodes/parameterize.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <string>
+#include <unordered_map>
+
+#include <Eigen/SparseLU>
+#include <tbb/parallel_for.h>
+
+#include "framework/errors.h"
+
+namespace patina {
+
+namespace {
+
+std::string region_name(const PolyMesh& c, int cf) {
+  return "coarse face " + std::to_string(cf) + " (region " + std::to_string(c.face_region[cf]) + ")";
+}
+
+// face of the input on the left of the directed input edge a -> b, -1 when none
+int left_face(const TriMesh& m, int a, int b) {
+  const auto h = m.mesh.find_halfedge(OMesh::VertexHandle(a), OMesh::VertexHandle(b));
+  if (!h.is_valid()) return -2;
+  const auto f = m.mesh.face_handle(h);
+  return f.is_valid() ? f.idx() : -1;
+}
+
+// the three vertices of face f, in OpenMesh's circulation order (no dependency on types.cpp)
+std::array<int, 3> tri(const TriMesh& m, int f) {
+  std::array<int, 3> out{-1, -1, -1};
+  int j = 0;
+  for (auto v : m.mesh.fv_range(OMesh::FaceHandle(f))) {
+    if (j == 3) throw InvalidInput("parameterize: face " + std::to_string(f) + " is not a triangle");
+    out[j++] = v.idx();
+  }
+  return out;
+}
+
+double cross2(const Vec2& a, const Vec2& b) { return a[0] * b[1] - a[1] * b[0]; }
+
+}  // namespace
+
+Vec2 polygon_corner(int k, int i) {
+  const double a = 2.0 * M_PI * double(i % k) / double(k);
+  return Vec2(std::cos(a), std::sin(a));
+}
+
+std::vector<int> side_chain(const TriMesh& mesh, const Partition& part, const PolyMesh& c, int cf, int side) {
+  const auto& corners = c.faces[cf];
+  const int k = int(corners.size());
+  const int e = c.face_edges[cf][side];
+  if (e < 0 || e >= int(c.edges.size()))
+    throw InvalidInput("parameterize: " + region_name(c, cf) + " side " + std::to_string(side) +
+                       " names coarse edge " + std::to_string(e) + " outside [0, " + std::to_string(c.edges.size()) + ")");
+  const auto& edge = c.edges[e];
+  const int a = corners[side], b = corners[(side + 1) % k];
+  if (edge.chain.size() < 2)
+    throw InvalidInput("parameterize: coarse edge " + std::to_string(e) + " has a chain of " +
+                       std::to_string(edge.chain.size()) + " vertices (need >= 2)");
+  const int region = c.face_region[cf];
+  // the region lies on the left of its counter-clockwise boundary: orientation by the input
+  // halfedge, which also settles chains whose two ends are the same corner
+  const int lf = left_face(mesh, edge.chain[0], edge.chain[1]);
+  const int rf = left_face(mesh, edge.chain[1], edge.chain[0]);
+  const bool fwd_ok = lf >= 0 && part.labels[lf] == region;
+  const bool rev_ok = rf >= 0 && part.labels[rf] == region;
+  std::vector<int> chain = edge.chain;
+  bool forward = fwd_ok && edge.v0 == a && edge.v1 == b;
+  bool backward = rev_ok && edge.v1 == a && edge.v0 == b;
+  if (forward && backward) backward = false;  // both sides in the region cannot happen on a disk; prefer forward
+  if (!forward && !backward)
+    throw InvalidInput("parameterize: " + region_name(c, cf) + " side " + std::to_string(side) + " (corners " +
+                       std::to_string(a) + " -> " + std::to_string(b) + ") does not match coarse edge " +
+                       std::to_string(e) + " (" + std::to_string(edge.v0) + " -> " + std::to_string(edge.v1) +
+                       ") or its chain does not border the region");
+  if (backward) std::reverse(chain.begin(), chain.end());
+  return chain;
+}
+
+RegionChart parameterize_region(const TriMesh& mesh, const Partition& part, const PolyMesh& c, int cf,
+                                const ParameterizeParams& p) {
+  RegionChart ch;
+  ch.coarse_face = cf;
+  ch.region = c.face_region.at(cf);
+  const int k = int(c.faces[cf].size());
+  ch.sides = k;
+  if (k < 3)
+    throw InvalidInput("parameterize: " + region_name(c, cf) + " has " + std::to_string(k) +
+                       " corners; the coarse mesh needs >= 3 per face (extract inserts them)");
+  if (int(c.face_edges[cf].size()) != k)
+    throw InvalidInput("parameterize: " + region_name(c, cf) + " has " + std::to_string(k) + " corners but " +
+                       std::to_string(c.face_edges[cf].size()) + " side edges");
+  // region faces and local vertex ids
+  std::unordered_map<int, int> local;
+  auto local_id = [&](int v) {
+    auto [it, fresh] = local.emplace(v, int(ch.vertices.size()));
+    if (fresh) ch.vertices.push_back(v);
+    return it->second;
+  };
+  for (int f = 0; f < int(part.labels.size()); ++f) {
+    if (part.labels[f] != ch.region) continue;
+    const auto fv = tri(mesh, f);
+    ch.faces.push_back(f);
+    ch.tris.push_back({local_id(fv[0]), local_id(fv[1]), local_id(fv[2])});
+  }
+  if (ch.faces.empty()) throw InvalidInput("parameterize: " + region_name(c, cf) + " has no faces");
+  const int nv = int(ch.vertices.size());
+  ch.uv.assign(nv, Vec2(0, 0));
+  std::vector<char> fixed(nv, 0);
+  // boundary: the side chains, each by arc length onto its polygon side
+  std::size_t loop_len = 0;
+  for (int i = 0; i < k; ++i) {
+    auto chain = side_chain(mesh, part, c, cf, i);
+    if (chain.front() != c.point_input_vertex[c.faces[cf][i]] ||
+        chain.back() != c.point_input_vertex[c.faces[cf][(i + 1) % k]])
+      throw InvalidInput("parameterize: " + region_name(c, cf) + " side " + std::to_string(i) +
+                         ": the chain does not start and end at the side's corner vertices");
+    std::vector<double> t(chain.size(), 0.0);
+    for (std::size_t j = 1; j < chain.size(); ++j) t[j] = t[j - 1] + (mesh.point(chain[j]) - mesh.point(chain[j - 1])).norm();
+    const double total = t.back();
+    for (std::size_t j = 0; j < chain.size(); ++j) t[j] = total > 0 ? t[j] / total : double(j) / double(chain.size() - 1);
+    t.back() = 1.0;
+    const Vec2 a = polygon_corner(k, i), b = polygon_corner(k, i + 1);
+    for (std::size_t j = 0; j + 1 < chain.size(); ++j) {
+      auto it = local.find(chain[j]);
+      if (it == local.end())
+        throw InvalidInput("parameterize: " + region_name(c, cf) + ": chain vertex " + std::to_string(chain[j]) +
+                           " of side " + std::to_string(i) + " is not a vertex of the region");
+      if (fixed[it->second])
+        throw InvalidInput("parameterize: " + region_name(c, cf) + ": boundary vertex " + std::to_string(chain[j]) +
+                           " appears twice on the region's boundary (the region is not a disk)");
+      fixed[it->second] = 1;
+      ch.uv[it->second] = a * (1.0 - t[j]) + b * t[j];
+      ++loop_len;
+    }
+    ch.side_chain.push_back(std::move(chain));
+    ch.side_t.push_back(std::move(t));
+  }
+  // disk check: V - E + F = 1 and the region's boundary edges are exactly the loop
+  std::map<std::pair<int, int>, int> edge_count;
+  for (const auto& t : ch.tris)
+    for (int j = 0; j < 3; ++j) {
+      const int a = t[j], b = t[(j + 1) % 3];
+      edge_count[{std::min(a, b), std::max(a, b)}]++;
+    }
+  std::size_t boundary_edges = 0;
+  for (const auto& [e, n] : edge_count) {
+    if (n == 1) {
+      ++boundary_edges;
+      if (!fixed[e.first] || !fixed[e.second])
+        throw InvalidInput("parameterize: " + region_name(c, cf) + " has a boundary edge " +
+                           std::to_string(ch.vertices[e.first]) + "-" + std::to_string(ch.vertices[e.second]) +
+                           " off its side chains (a hole, or chains that miss part of its boundary)");
+    }
+  }
+  const long euler = long(nv) - long(edge_count.size()) + long(ch.tris.size());
+  if (euler != 1 || boundary_edges != loop_len)
+    throw InvalidInput("parameterize: " + region_name(c, cf) + " is not a disk bounded by its chains (Euler " +
+                       "characteristic " + std::to_string(euler) + ", " + std::to_string(boundary_edges) +
+                       " boundary edges, chains of total length " + std::to_string(loop_len) + ")");
+  // interior: sum_j w_ij (u_i - u_j) = 0
+  std::vector<int> unknown(nv, -1);
+  int nu = 0;
+  for (int i = 0; i < nv; ++i)
+    if (!fixed[i]) unknown[i] = nu++;
+  if (nu > 0) {
+    std::vector<Eigen::Triplet<double>> trip;
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nu, 2);
+    std::vector<double> diag(nu, 0.0);
+    auto add = [&](int i, int j, double w) {
+      if (unknown[i] < 0) return;
+      diag[unknown[i]] += w;
+      if (unknown[j] >= 0) {
+        trip.emplace_back(unknown[i], unknown[j], -w);
+      } else {
+        rhs(unknown[i], 0) += w * ch.uv[j][0];
+        rhs(unknown[i], 1) += w * ch.uv[j][1];
+      }
+    };
+    for (const auto& t : ch.tris) {
+      for (int j = 0; j < 3; ++j) {
+        const int i0 = t[j], i1 = t[(j + 1) % 3], i2 = t[(j + 2) % 3];
+        const Vec3 a = mesh.point(ch.vertices[i1]) - mesh.point(ch.vertices[i0]);
+        const Vec3 b = mesh.point(ch.vertices[i2]) - mesh.point(ch.vertices[i0]);
+        const double la = a.norm(), lb = b.norm();
+        const double s = OpenMesh::cross(a, b).norm(), d = OpenMesh::dot(a, b);
+        if (p.weights == ParamWeights::MeanValue) {
+          // tan(theta/2) = (|a||b| - a.b) / |a x b|, at the corner i0
+          const double tan_half = s > 1e-300 ? (la * lb - d) / s : 1.0;
+          if (la > 0) add(i0, i1, tan_half / la);
+          if (lb > 0) add(i0, i2, tan_half / lb);
+        } else {
+          // cotangent of the angle at i0 weights the opposite edge i1-i2
+          const double cot = s > 1e-300 ? std::max(d / s, 1e-6) : 1e-6;
+          add(i1, i2, 0.5 * cot);
+          add(i2, i1, 0.5 * cot);
+        }
+      }
+    }
+    for (int i = 0; i < nu; ++i) trip.emplace_back(i, i, diag[i] > 0 ? diag[i] : 1.0);
+    Eigen::SparseMatrix<double> a(nu, nu);
+    a.setFromTriplets(trip.begin(), trip.end());
+    Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+    lu.analyzePattern(a);
+    lu.factorize(a);
+    if (lu.info() != Eigen::Success)
+      throw SolverError("parameterize: " + region_name(c, cf) + ": the " + std::to_string(nu) +
+                        "-unknown interior system is singular (disconnected interior vertices?)");
+    const Eigen::MatrixXd x = lu.solve(rhs);
+    if (!x.allFinite()) throw SolverError("parameterize: " + region_name(c, cf) + ": the solve produced NaN");
+    for (int i = 0; i < nv; ++i)
+      if (unknown[i] >= 0) ch.uv[i] = Vec2(x(unknown[i], 0), x(unknown[i], 1));
+  }
+  return ch;
+}
+
+std::vector<RegionChart> parameterize(const TriMesh& mesh, const Partition& part, const PolyMesh& c,
+                                      const ParameterizeParams& p) {
+  if (part.labels.size() != mesh.num_faces())
+    throw InvalidInput("parameterize: the partition has " + std::to_string(part.labels.size()) + " labels for " +
+                       std::to_string(mesh.num_faces()) + " faces");
+  if (c.face_region.size() != c.faces.size() || c.face_edges.size() != c.faces.size())
+    throw InvalidInput("parameterize: the coarse mesh has " + std::to_string(c.faces.size()) + " faces but " +
+                       std::to_string(c.face_region.size()) + " regions and " + std::to_string(c.face_edges.size()) +
+                       " face-edge lists");
+  std::vector<RegionChart> out(c.faces.size());
+  tbb::parallel_for(std::size_t(0), c.faces.size(), [&](std::size_t f) { out[f] = parameterize_region(mesh, part, c, int(f), p); });
+  return out;
+}
+
+ChartLocator::ChartLocator(const RegionChart& chart) : chart_(&chart) {
+  Vec2 lo(1e300, 1e300), hi(-1e300, -1e300);
+  for (const auto& q : chart.uv) lo.minimize(q), hi.maximize(q);
+  const double ext = std::max({hi[0] - lo[0], hi[1] - lo[1], 1e-12});
+  n_ = std::clamp(int(std::sqrt(double(chart.tris.size()) / 2.0)) + 1, 1, 1024);
+  cell_ = ext / n_ * (1 + 1e-9);
+  lo_ = lo;
+  std::vector<std::vector<int>> cells(std::size_t(n_) * n_);
+  for (int t = 0; t < int(chart.tris.size()); ++t) {
+    Vec2 a = chart.uv[chart.tris[t][0]], b = a;
+    for (int j = 1; j < 3; ++j) a.minimize(chart.uv[chart.tris[t][j]]), b.maximize(chart.uv[chart.tris[t][j]]);
+    const int x0 = std::clamp(int((a[0] - lo_[0]) / cell_), 0, n_ - 1), x1 = std::clamp(int((b[0] - lo_[0]) / cell_), 0, n_ - 1);
+    const int y0 = std::clamp(int((a[1] - lo_[1]) / cell_), 0, n_ - 1), y1 = std::clamp(int((b[1] - lo_[1]) / cell_), 0, n_ - 1);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) cells[std::size_t(y) * n_ + x].push_back(t);
+  }
+  start_.assign(cells.size() + 1, 0);
+  for (std::size_t i = 0; i < cells.size(); ++i) start_[i + 1] = start_[i] + int(cells[i].size());
+  items_.reserve(start_.back());
+  for (const auto& cl : cells) items_.insert(items_.end(), cl.begin(), cl.end());
+}
+
+SurfacePoint ChartLocator::locate(const TriMesh& mesh, const Vec2& uv) const {
+  const RegionChart& ch = *chart_;
+  auto bary = [&](int t) {
+    const Vec2& a = ch.uv[ch.tris[t][0]];
+    const Vec2& b = ch.uv[ch.tris[t][1]];
+    const Vec2& c = ch.uv[ch.tris[t][2]];
+    const double area = cross2(b - a, c - a);
+    if (std::fabs(area) < 1e-300) return Vec3(-1e300, -1e300, -1e300);
+    const double l1 = cross2(c - b, uv - b) / area, l2 = cross2(a - c, uv - c) / area;
+    return Vec3(l1, l2, 1.0 - l1 - l2);
+  };
+  int best = -1;
+  Vec3 best_b;
+  double best_min = -1e300;
+  auto scan = [&](int cell) {
+    for (int i = start_[cell]; i < start_[cell + 1]; ++i) {
+      const Vec3 b = bary(items_[i]);
+      const double m = std::min({b[0], b[1], b[2]});
+      if (m > best_min || (m == best_min && items_[i] < best)) best_min = m, best = items_[i], best_b = b;
+    }
+  };
+  const int cx = std::clamp(int((uv[0] - lo_[0]) / cell_), 0, n_ - 1), cy = std::clamp(int((uv[1] - lo_[1]) / cell_), 0, n_ - 1);
+  scan(cy * n_ + cx);
+  // outside every triangle of the cell (rounding at the chart border): widen the search
+  for (int r = 1; best_min < -1e-9 && r < n_; ++r) {
+    for (int y = std::max(0, cy - r); y <= std::min(n_ - 1, cy + r); ++y)
+      for (int x = std::max(0, cx - r); x <= std::min(n_ - 1, cx + r); ++x)
+        if (std::max(std::abs(x - cx), std::abs(y - cy)) == r) scan(y * n_ + x);
+  }
+  SurfacePoint sp;
+  if (best < 0) throw InvalidInput("parameterize: empty chart of coarse face " + std::to_string(ch.coarse_face));
+  Vec3 b(std::max(best_b[0], 0.0), std::max(best_b[1], 0.0), std::max(best_b[2], 0.0));
+  const double s = b[0] + b[1] + b[2];
+  b = s > 0 ? b / s : Vec3(1.0 / 3, 1.0 / 3, 1.0 / 3);
+  for (int j = 0; j < 3; ++j) sp.v[j] = ch.vertices[ch.tris[best][j]];
+  sp.b = b;
+  return sp;
+}
+
+SurfacePoint chain_point(const RegionChart& ch, int side, double t) {
+  const auto& chain = ch.side_chain.at(side);
+  const auto& ts = ch.side_t.at(side);
+  SurfacePoint sp;
+  if (t <= 0) {
+    sp.v = {chain.front(), chain.front(), chain.front()};
+    sp.b = Vec3(1, 0, 0);
+    return sp;
+  }
+  if (t >= 1) {
+    sp.v = {chain.back(), chain.back(), chain.back()};
+    sp.b = Vec3(1, 0, 0);
+    return sp;
+  }
+  const std::size_t j = std::upper_bound(ts.begin(), ts.end(), t) - ts.begin();  // ts[j-1] <= t < ts[j]
+  const std::size_t i0 = std::min(j, ts.size() - 1) - 1;
+  const double span = ts[i0 + 1] - ts[i0];
+  const double s = span > 0 ? (t - ts[i0]) / span : 0.0;
+  sp.v = {chain[i0], chain[i0 + 1], chain[i0 + 1]};
+  sp.b = Vec3(1.0 - s, s, 0.0);
+  return sp;
+}
+
+}  // namespace patina

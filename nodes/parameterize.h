@@ -1,0 +1,83 @@
+#pragma once
+//! Parameterization of the regions of P_S over their coarse polygons (report section 3.4,
+//! "Resampling"; SGP 2004, "Parameterization of triangle meshes over quadrilateral domains").
+//! Each region is a topological disk bounded by the chains of its coarse edges; it is mapped
+//! onto the regular k-gon of its coarse face (corner i at angle 2 pi i / k on the unit circle).
+//! Boundary chains go to the polygon sides by arc length, so both regions sharing a chain map
+//! it identically (the map is seamless); the interior by Floater's mean-value weights (or
+//! clamped cotangent weights), solved with Eigen's SparseLU. A convex boundary with positive
+//! weights makes the mean-value map bijective.
+//! \pre the partition labels every face; each coarse face's region is a disk whose boundary is
+//! the concatenation of its side chains. \throw InvalidInput naming the region otherwise.
+#include <array>
+#include <vector>
+
+#include "nodes/domain.h"
+#include "nodes/types.h"
+
+namespace patina {
+
+enum class ParamWeights { MeanValue, Harmonic };
+
+struct ParameterizeParams {
+  ParamWeights weights = ParamWeights::MeanValue;  // interior map; harmonic = cotangent clamped to >= 0
+};
+
+//! The map of one region onto its k-gon.
+struct RegionChart {
+  int coarse_face = -1;                 //!< coarse face of M_B
+  int region = -1;                      //!< region of P_S
+  int sides = 0;                        //!< k, the number of polygon sides
+  std::vector<int> vertices;            //!< local id -> input vertex id
+  std::vector<Vec2> uv;                 //!< local id -> position in the k-gon
+  std::vector<int> faces;               //!< input faces of the region
+  std::vector<std::array<int, 3>> tris; //!< local vertex ids of faces[i], in TriMesh face order
+  //! per side i: input vertex ids from corner i to corner i+1, and their arc-length parameter
+  //! in [0, 1] (first 0, last 1)
+  std::vector<std::vector<int>> side_chain;
+  std::vector<std::vector<double>> side_t;
+};
+
+//! corner i of the regular k-gon used as the chart of a k-sided coarse face
+Vec2 polygon_corner(int k, int i);
+
+//! Oriented chain of side `side` of coarse face `cf` (corner i -> corner i+1).
+//! \throw InvalidInput when the coarse edge does not match the face's corners.
+std::vector<int> side_chain(const TriMesh& mesh, const Partition& partition, const PolyMesh& coarse, int cf,
+                            int side);
+
+RegionChart parameterize_region(const TriMesh& mesh, const Partition& partition, const PolyMesh& coarse,
+                                int coarse_face, const ParameterizeParams& p = {});
+//! all coarse faces (in parallel; results do not depend on the thread count)
+std::vector<RegionChart> parameterize(const TriMesh& mesh, const Partition& partition, const PolyMesh& coarse,
+                                      const ParameterizeParams& p = {});
+
+//! A location on the input surface: p = b0 p[v0] + b1 p[v1] + b2 p[v2].
+struct SurfacePoint {
+  std::array<int, 3> v{-1, -1, -1};
+  Vec3 b{0, 0, 0};
+  Vec3 position(const TriMesh& mesh) const {
+    return mesh.point(v[0]) * b[0] + mesh.point(v[1]) * b[1] + mesh.point(v[2]) * b[2];
+  }
+};
+
+//! Point location in a chart (uniform grid over the k-gon's bounding box).
+class ChartLocator {
+ public:
+  explicit ChartLocator(const RegionChart& chart);
+  //! the input surface point at chart position uv; outside the chart (rounding), the nearest
+  //! triangle's clamped barycentric point
+  SurfacePoint locate(const TriMesh& mesh, const Vec2& uv) const;
+
+ private:
+  const RegionChart* chart_;
+  int n_ = 1;
+  Vec2 lo_{-1, -1};
+  double cell_ = 1;
+  std::vector<int> start_, items_;  // CSR: cell -> triangles
+};
+
+//! The point of a side chain at arc-length parameter t in [0, 1].
+SurfacePoint chain_point(const RegionChart& chart, int side, double t);
+
+}  // namespace patina

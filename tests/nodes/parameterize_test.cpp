@@ -1,0 +1,137 @@
+#include "tests/nodes/resample_fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include "framework/errors.h"
+#include "nodes/parameterize.h"
+
+namespace patina {
+namespace {
+
+using testing::cube_sphere;
+
+double signed_area(const RegionChart& ch, const std::array<int, 3>& t) {
+  const Vec2 a = ch.uv[t[0]], b = ch.uv[t[1]], c = ch.uv[t[2]];
+  return 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
+}
+
+void expect_bijective(const RegionChart& ch) {
+  double total = 0;
+  for (const auto& t : ch.tris) {
+    const double a = signed_area(ch, t);
+    EXPECT_GT(a, 0) << "flipped triangle in chart " << ch.coarse_face;
+    total += a;
+  }
+  // the triangles tile the regular k-gon: area k/2 sin(2 pi / k)
+  EXPECT_NEAR(total, 0.5 * ch.sides * std::sin(2 * M_PI / ch.sides), 1e-9);
+}
+
+TEST(Parameterize, PolygonCorners) {
+  EXPECT_NEAR(polygon_corner(4, 0)[0], 1, 1e-15);
+  EXPECT_NEAR(polygon_corner(4, 1)[1], 1, 1e-15);
+  EXPECT_NEAR((polygon_corner(6, 6) - polygon_corner(6, 0)).norm(), 0, 1e-15);
+}
+
+TEST(Parameterize, CubeSphereChartsAreBijectiveAndSeamless) {
+  auto d = cube_sphere(12, 0.1);
+  for (auto w : {ParamWeights::MeanValue, ParamWeights::Harmonic}) {
+    ParameterizeParams p;
+    p.weights = w;
+    auto charts = parameterize(d.mesh, d.partition, d.coarse, p);
+    ASSERT_EQ(charts.size(), 6u);
+    std::size_t faces = 0;
+    for (const auto& ch : charts) {
+      expect_bijective(ch);
+      faces += ch.faces.size();
+      EXPECT_EQ(ch.sides, 4);
+    }
+    EXPECT_EQ(faces, d.mesh.num_faces());
+  }
+  // seamless: the two charts of every coarse edge see the same chain, reversed, with
+  // complementary arc-length parameters
+  auto charts = parameterize(d.mesh, d.partition, d.coarse);
+  for (int e = 0; e < int(d.coarse.edges.size()); ++e) {
+    std::vector<std::pair<int, int>> uses;
+    for (int f = 0; f < 6; ++f)
+      for (int s = 0; s < 4; ++s)
+        if (d.coarse.face_edges[f][s] == e) uses.emplace_back(f, s);
+    ASSERT_EQ(uses.size(), 2u);
+    const auto& c0 = charts[uses[0].first].side_chain[uses[0].second];
+    const auto& c1 = charts[uses[1].first].side_chain[uses[1].second];
+    const auto& t0 = charts[uses[0].first].side_t[uses[0].second];
+    const auto& t1 = charts[uses[1].first].side_t[uses[1].second];
+    ASSERT_EQ(c0.size(), c1.size());
+    for (std::size_t i = 0; i < c0.size(); ++i) {
+      EXPECT_EQ(c0[i], c1[c1.size() - 1 - i]);
+      EXPECT_NEAR(t0[i], 1.0 - t1[c1.size() - 1 - i], 1e-14);
+    }
+    // the same parameter gives the same surface point from both sides
+    for (double t : {0.1, 0.37, 0.5, 0.93}) {
+      const Vec3 p0 = chain_point(charts[uses[0].first], uses[0].second, t).position(d.mesh);
+      const Vec3 p1 = chain_point(charts[uses[1].first], uses[1].second, 1.0 - t).position(d.mesh);
+      EXPECT_LT((p0 - p1).norm(), 1e-12);
+    }
+  }
+}
+
+TEST(Parameterize, LocatorFindsTheTriangleOfEveryVertex) {
+  auto d = cube_sphere(10, 0.05);
+  auto charts = parameterize(d.mesh, d.partition, d.coarse);
+  for (const auto& ch : charts) {
+    ChartLocator loc(ch);
+    // triangle centroids map back to their triangle's centroid
+    for (std::size_t t = 0; t < ch.tris.size(); t += 7) {
+      const Vec2 u = (ch.uv[ch.tris[t][0]] + ch.uv[ch.tris[t][1]] + ch.uv[ch.tris[t][2]]) / 3.0;
+      const SurfacePoint sp = loc.locate(d.mesh, u);
+      Vec3 c(0, 0, 0);
+      for (auto v : d.mesh.mesh.fv_range(OMesh::FaceHandle(ch.faces[t]))) c += d.mesh.mesh.point(v) / 3.0;
+      EXPECT_LT((sp.position(d.mesh) - c).norm(), 1e-12);
+    }
+  }
+}
+
+TEST(Parameterize, OpenBustAsOneRegion) {
+  auto d = testing::single_region(testing::load_obj("demosthenes_lowres.obj"));
+  auto charts = parameterize(d.mesh, d.partition, d.coarse);
+  ASSERT_EQ(charts.size(), 1u);
+  expect_bijective(charts[0]);
+  EXPECT_EQ(charts[0].vertices.size(), d.mesh.num_vertices());
+}
+
+TEST(Parameterize, RejectsRegionsThatAreNotDisks) {
+  auto d = cube_sphere(6, 0.0);
+  // relabel one face of region 0 as region 1: region 0 gets a hole-like notch off its chains
+  auto p = d.partition;
+  int moved = -1;
+  double best = 1e300;
+  for (int f = 0; f < int(p.labels.size()); ++f)
+    if (p.labels[f] == 0) {
+      // the face of region 0 nearest its middle
+      Vec3 c(0, 0, 0);
+      for (auto v : d.mesh.mesh.fv_range(OMesh::FaceHandle(f))) c += d.mesh.mesh.point(v) / 3.0;
+      if (c[1] * c[1] + c[2] * c[2] < best) best = c[1] * c[1] + c[2] * c[2], moved = f;
+    }
+  p.labels[moved] = 1;
+  ASSERT_GE(moved, 0);
+  try {
+    parameterize_region(d.mesh, p, d.coarse, 0);
+    FAIL() << "accepted a region with a hole";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("coarse face 0 (region 0)"), std::string::npos) << e.what();
+  }
+  auto bad = d.partition;
+  bad.labels.pop_back();
+  EXPECT_THROW(parameterize(d.mesh, bad, d.coarse), InvalidInput);
+  auto c = d.coarse;
+  c.faces[2] = {c.faces[2][0], c.faces[2][1]};
+  c.face_edges[2].resize(2);
+  try {
+    parameterize_region(d.mesh, d.partition, c, 2);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("2 corners"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace patina
