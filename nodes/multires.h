@@ -4,6 +4,7 @@
 //! plus detail vectors stored in local frames. The resample issue owns everything beyond
 //! the fields below; other modules (metrics, viewer) read only these.
 #include <array>
+#include <string>
 #include <vector>
 
 #include "nodes/types.h"
@@ -22,6 +23,25 @@ struct MultiresSurface : TypedValue<MultiresSurface> {
   std::vector<std::vector<Vec3>> details;
   std::vector<std::array<int, 2>> creases;  //!< level-0 sharp edges (vertex id pairs)
   std::vector<Vec3> finest_colors;          //!< empty or per finest-level vertex
+  // --- added by the resample module ---
+  //! empty, or per level the per-vertex colors (RGB in [0,1]); level_colors.back() ==
+  //! finest_colors. Coarser levels take the color of their vertex's finest descendant.
+  std::vector<std::vector<Vec3>> level_colors;
 };
+
+//! Registers MultiresSurface (cache serialization) and its exporters: `.obj` (the finest
+//! level, plus every level as `<stem>.L<l>.obj` beside it, creases as `t crease` lines),
+//! `.ply` (the finest level as triangles, plus `<stem>.limit.ply`: OpenSubdiv's limit
+//! surface at the finest vertices) and `.pmr` (the whole hierarchy, read back by read_pmr).
+void register_multires_type(Registry& registry);
+
+//! The hierarchy file (docs/resample.md, "The .pmr file"). 	hrow IoError on failure.
+void write_pmr(const MultiresSurface& s, const std::string& path);
+MultiresSurface read_pmr(const std::string& path);
+//! One level as an OBJ quad mesh; sharp edges as `t crease 2/1 a b/10` lines (OpenSubdiv's
+//! shape format, 0-based vertex ids) and `# crease a b` comments.
+void write_level_obj(const MultiresSurface& s, int level, const std::string& path);
+//! the finest level (or its limit surface) as a triangle PLY with vertex colors if present
+void write_finest_ply(const MultiresSurface& s, const std::string& path, bool limit);
 
 }  // namespace patina

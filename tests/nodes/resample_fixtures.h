@@ -211,10 +211,11 @@ inline Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, con
 
 // max over the sample points (vertices and face centroids of `from`) of the distance to `to`;
 // brute force with a bounding-sphere cull, for small meshes only
-inline double one_sided_distance(const TriMesh& from, const TriMesh& to) {
+inline double one_sided_distance(const TriMesh& from, const TriMesh& to, bool centroids = true) {
   std::vector<Vec3> samples;
   for (auto v : from.mesh.vertices()) samples.push_back(from.mesh.point(v));
   for (auto f : from.mesh.faces()) {
+    if (!centroids) break;
     Vec3 c(0, 0, 0);
     for (auto v : from.mesh.fv_range(f)) c += from.mesh.point(v);
     samples.push_back(c / 3.0);

@@ -1,0 +1,46 @@
+#pragma once
+//! resample: the Catmull-Clark multiresolution surface over M_H0 (report section 3.4,
+//! "Resampling and multiresolution analysis"). Each region of P_S is parameterized over its
+//! coarse polygon (nodes/parameterize.h); the M_H0 quads of each coarse face are laid out in
+//! that polygon (corners on the polygon's corners, coarse-edge points on its side midpoints,
+//! interior points by a Tutte embedding); every finest-level vertex (L-1 uniform refinements
+//! of M_H0, OpenSubdiv) gets its chart position by bilinear subdivision of that layout and is
+//! placed on the input surface there. Multiresolution analysis (nodes/multires_analysis.h)
+//! then derives the coarser levels and the detail vectors.
+//! \pre `quads.face_coarse` names, for each M_H0 quad, the coarse face it lies in; the
+//! M_H0 quads of a coarse face form a disk whose boundary has two M_H0 edges per side.
+//! \throw InvalidInput naming the coarse face / region that breaks a precondition.
+#include <vector>
+
+#include "nodes/domain.h"
+#include "nodes/multires.h"
+#include "nodes/multires_analysis.h"
+#include "nodes/parameterize.h"
+#include "nodes/types.h"
+
+namespace patina {
+
+struct ResampleParams {
+  int levels = 4;                                       // L, number of levels M_H0 .. M_H(L-1), [1, 8]
+  AnalysisMethod analysis = AnalysisMethod::LeastSquares;  // how coarser levels are derived
+  ParamWeights weights = ParamWeights::MeanValue;       // interior parameterization weights
+  int threads = 0;                                      // 0 = all cores; does not change results
+};
+
+struct ResampleResult {
+  MultiresSurface surface;
+  TriMesh finest;  //!< the finest level, each quad split along its shorter diagonal
+};
+
+ResampleResult resample(const TriMesh& mesh, const Partition& partition, const PolyMesh& coarse,
+                        const QuadMesh& quads, const ResampleParams& p = {});
+
+//! Chart positions of the M_H0 face corners: uv[f][j] is corner j of quad f in the k-gon of
+//! coarse face quads.face_coarse[f] (see the header comment). Exposed for tests.
+std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& coarse, const QuadMesh& quads);
+
+//! A level of the surface as a triangle mesh (each quad split along its shorter diagonal),
+//! with the level's colors when the surface has them.
+TriMesh level_trimesh(const MultiresSurface& s, int level);
+
+}  // namespace patina

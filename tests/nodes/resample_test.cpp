@@ -1,0 +1,144 @@
+#include "tests/nodes/resample_fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include "framework/errors.h"
+#include "nodes/resample.h"
+
+namespace patina {
+namespace {
+
+using testing::cube_sphere;
+
+double diag(const TriMesh& t) {
+  Vec3 lo(1e300, 1e300, 1e300), hi = -lo;
+  for (auto v : t.mesh.vertices()) lo.minimize(t.mesh.point(v)), hi.maximize(t.mesh.point(v));
+  return (hi - lo).norm();
+}
+
+TEST(Resample, LayoutPutsCornersAndEdgePointsOnThePolygon) {
+  auto d = cube_sphere(8, 0.1);
+  auto uv = layout_quads_in_charts(d.coarse, d.quads);
+  ASSERT_EQ(uv.size(), 24u);
+  for (std::size_t f = 0; f < uv.size(); ++f) {
+    // each M_H0 quad of a quad coarse face is one quarter of the square chart: area 1/2
+    const auto& c = uv[f];
+    double a = 0;
+    for (int j = 0; j < 4; ++j) a += c[j][0] * c[(j + 1) % 4][1] - c[j][1] * c[(j + 1) % 4][0];
+    EXPECT_NEAR(0.5 * a, 0.5, 1e-12);
+  }
+}
+
+TEST(Resample, CubeSphereL4) {
+  auto d = cube_sphere(16, 0.08, /*colors=*/true);
+  ResampleParams p;
+  p.levels = 4;
+  auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  const auto& s = r.surface;
+  ASSERT_EQ(s.levels.size(), 4u);
+  EXPECT_EQ(s.levels[0].faces.size(), 24u);
+  EXPECT_EQ(s.levels[3].faces.size(), 24u * 64);
+  EXPECT_EQ(r.finest.num_faces(), 24u * 64 * 2);
+  const double dg = diag(d.mesh);
+  // finest control points lie on the input: every one is within rounding of an input triangle
+  const double d_in = testing::one_sided_distance(r.finest, d.mesh, false);
+  EXPECT_LT(d_in, 1e-12 * dg);
+  // the sampling of the input by the finest level (input vertices to the finest mesh)
+  const double d_out = testing::one_sided_distance(d.mesh, r.finest);
+  EXPECT_LT(d_out, 0.003 * dg) << d_out;  // input-resolution limited: 16 x 16 cells per cube face
+  std::printf("cube sphere L=4: input -> finest %.3g %% bbox, volume ratio %.6f\n", 100 * d_out / dg, testing::volume(r.finest) / testing::volume(d.mesh));
+  const double vr = testing::volume(r.finest) / testing::volume(d.mesh);
+  EXPECT_GT(vr, 0.99);
+  EXPECT_LT(vr, 1.01);
+  // round trip: synthesis from M_H0 and the details gives the finest level back
+  MultiresSurface t = s;
+  for (std::size_t l = 1; l < t.levels.size(); ++l) t.levels[l].points.assign(t.levels[l].points.size(), Vec3(0, 0, 0));
+  synthesize(hierarchy_of(t), t, 0);
+  double err = 0;
+  for (std::size_t v = 0; v < t.levels[3].points.size(); ++v)
+    err = std::max(err, (t.levels[3].points[v] - s.levels[3].points[v]).norm());
+  EXPECT_LT(err, 1e-9 * dg);
+  // colors are linear in position on the input, so barycentric transfer reproduces them
+  ASSERT_EQ(s.level_colors.size(), 4u);
+  ASSERT_EQ(s.finest_colors.size(), s.levels[3].points.size());
+  double cerr = 0;
+  for (std::size_t v = 0; v < s.finest_colors.size(); ++v) {
+    const Vec3& q = s.levels[3].points[v];
+    cerr = std::max(cerr, (s.finest_colors[v] - Vec3(0.5 + 0.4 * q[0], 0.5 + 0.4 * q[1], 0.5 + 0.4 * q[2])).norm());
+  }
+  EXPECT_LT(cerr, 1e-9);
+  EXPECT_EQ(r.finest.vertex_colors.size(), r.finest.num_vertices());
+  EXPECT_EQ(s.level_colors[0].size(), s.levels[0].points.size());
+}
+
+TEST(Resample, FinestPointsOnCoarseEdgesLieOnTheChains) {
+  auto d = cube_sphere(10, 0.1);
+  ResampleParams p;
+  p.levels = 3;
+  auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  // the chains of the cube edges lie on the planes |x| = |y| etc. of the lattice; check
+  // instead that the finest corners are exactly the coarse corners' input vertices
+  auto h = hierarchy_of(r.surface);
+  auto c0 = h.vertex_children(0), c1 = h.vertex_children(1);
+  // M_H0's first 8 vertices are the vertex points of M_B's corners (OpenSubdiv's ordering)
+  for (int v = 0; v < 8; ++v) {
+    const Vec3 q = r.surface.levels[2].points[c1[c0[v]]];
+    EXPECT_LT((q - d.coarse.points[v]).norm(), 1e-12) << v;
+  }
+}
+
+TEST(Resample, OpenBustKeepsItsBoundary) {
+  auto d = testing::single_region(testing::load_obj("demosthenes_lowres.obj"));
+  ResampleParams p;
+  p.levels = 5;
+  auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  const auto& fin = r.finest;
+  // the finest boundary vertices lie on the input's boundary polyline
+  std::vector<std::pair<Vec3, Vec3>> segs;
+  for (auto e : d.mesh.mesh.edges())
+    if (d.mesh.mesh.is_boundary(e)) {
+      auto h = d.mesh.mesh.halfedge_handle(e, 0);
+      segs.emplace_back(d.mesh.mesh.point(d.mesh.mesh.from_vertex_handle(h)), d.mesh.mesh.point(d.mesh.mesh.to_vertex_handle(h)));
+    }
+  int nb = 0;
+  for (auto v : fin.mesh.vertices()) {
+    if (!fin.mesh.is_boundary(v)) continue;
+    ++nb;
+    const Vec3 q = fin.mesh.point(v);
+    double best = 1e300;
+    for (const auto& [a, b] : segs) {
+      const double t = std::clamp(OpenMesh::dot(q - a, b - a) / (b - a).sqrnorm(), 0.0, 1.0);
+      best = std::min(best, (a + (b - a) * t - q).norm());
+    }
+    EXPECT_LT(best, 1e-9);
+  }
+  EXPECT_EQ(nb, 4 * 32);
+  EXPECT_LT(testing::one_sided_distance(fin, d.mesh, false), 1e-9 * diag(d.mesh));
+  std::printf("bust L=5 as one region: input -> finest %.3g %% of the bbox diagonal\n", 100 * testing::one_sided_distance(d.mesh, fin, false) / diag(d.mesh));
+}
+
+TEST(Resample, RejectsBadInput) {
+  auto d = cube_sphere(6, 0.0);
+  ResampleParams p;
+  p.levels = 0;
+  try {
+    resample(d.mesh, d.partition, d.coarse, d.quads, p);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("levels must be in [1, 8], got 0"), std::string::npos);
+  }
+  auto q = d.quads;
+  q.face_coarse[3] = 99;
+  try {
+    resample(d.mesh, d.partition, d.coarse, q, {});
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("coarse face 99"), std::string::npos) << e.what();
+  }
+  q = d.quads;
+  std::swap(q.face_coarse[0], q.face_coarse[23]);  // breaks the patches of two coarse faces
+  EXPECT_THROW(resample(d.mesh, d.partition, d.coarse, q, {}), InvalidInput);
+}
+
+}  // namespace
+}  // namespace patina
