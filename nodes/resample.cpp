@@ -11,6 +11,7 @@
 #include <tbb/parallel_for.h>
 
 #include "framework/errors.h"
+#include "framework/node.h"
 
 namespace patina {
 
@@ -292,6 +293,47 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
   r.finest = level_trimesh(r.surface, last);
   r.finest.source_name = mesh.source_name;
   return r;
+}
+
+}  // namespace patina
+
+namespace patina {
+
+NodeSpec make_resample_spec() {
+  const ResampleParams d;
+  NodeSpec s;
+  s.type = "resample";
+  s.version = 1;
+  s.doc = "Catmull-Clark multiresolution surface over M_H0: regions parameterized over their coarse polygons, "
+          "finest level placed on the input, analysis into levels + detail vectors";
+  s.inputs = {{"mesh", "TriMesh", "the input surface (its vertex colors are carried to every level)"},
+              {"partition", "Partition", "P_S, the regions of the coarse faces"},
+              {"coarse", "PolyMesh", "M_B with its edge chains"},
+              {"quads", "QuadMesh", "M_H0 with face_coarse (and creases)"}};
+  s.outputs = {{"surface", "MultiresSurface", "levels M_H0..M_H(L-1), details, creases, colors"},
+               {"finest", "TriMesh", "the finest level, quads split along the shorter diagonal"}};
+  s.params = {ParamSpec::integer("levels", d.levels, 1, 8, "L, the number of levels M_H0..M_H(L-1)"),
+              ParamSpec::choice("analysis", "least-squares", {"least-squares", "restriction"},
+                                "coarser levels: least-squares fit of the refinement, or the vertex children"),
+              ParamSpec::choice("weights", "mean-value", {"mean-value", "harmonic"},
+                                "interior parameterization weights (harmonic = cotangent clamped >= 0)"),
+              ParamSpec::integer("threads", d.threads, 0, 256, "0 = all cores; does not change results").no_effect()};
+  s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
+    ResampleParams p;
+    p.levels = int(ps.get_int("levels"));
+    p.analysis = ps.get_string("analysis") == "restriction" ? AnalysisMethod::Restriction : AnalysisMethod::LeastSquares;
+    p.weights = ps.get_string("weights") == "harmonic" ? ParamWeights::Harmonic : ParamWeights::MeanValue;
+    p.threads = int(ps.get_int("threads"));
+    auto r = resample(in.get<TriMesh>("mesh"), in.get<Partition>("partition"), in.get<PolyMesh>("coarse"),
+                      in.get<QuadMesh>("quads"), p);
+    ctx.log(std::to_string(r.surface.levels.size()) + " levels, finest " +
+            std::to_string(r.surface.levels.back().points.size()) + " vertices / " +
+            std::to_string(r.surface.levels.back().faces.size()) + " quads");
+    auto surface = std::make_shared<MultiresSurface>(std::move(r.surface));
+    auto finest = std::make_shared<TriMesh>(std::move(r.finest));
+    return {{"surface", surface}, {"finest", finest}};
+  };
+  return s;
 }
 
 }  // namespace patina

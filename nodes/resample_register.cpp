@@ -1,8 +1,18 @@
+#include "framework/node.h"
+#include "nodes/multires.h"
 #include "nodes/register.h"
 
 namespace patina {
 
-// Filled in as the module's nodes land.
-void register_resample_nodes(Registry&) {}
+NodeSpec make_resample_spec();       // nodes/resample.cpp
+NodeSpec make_edit_spec();           // nodes/edit.cpp
+NodeSpec make_load_multires_spec();  // nodes/multires_types.cpp
+
+void register_resample_nodes(Registry& registry) {
+  register_multires_type(registry);
+  registry.add_node(make_resample_spec());
+  registry.add_node(make_edit_spec());
+  registry.add_node(make_load_multires_spec());
+}
 
 }  // namespace patina
