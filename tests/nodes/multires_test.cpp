@@ -5,6 +5,12 @@
 #include <random>
 #include <set>
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
 #include "framework/errors.h"
 #include "nodes/multires_analysis.h"
 
@@ -182,6 +188,68 @@ TEST(Multires, RejectsBadInput) {
   auto h = CatmarkHierarchy::from_quads(8, c.faces, {}, 3);
   EXPECT_THROW(analyze(h, std::vector<Vec3>(5), c.faces, {}), InvalidInput);
   EXPECT_THROW(CatmarkHierarchy::from_quads(8, c.faces, {}, 0), InvalidInput);
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+TEST(MultiresFiles, PmrRoundTripAndRejection) {
+  Cube c;
+  std::vector<std::array<int, 2>> cr{{0, 1}, {1, 2}};
+  auto h = CatmarkHierarchy::from_quads(8, c.faces, cr, 3);
+  MultiresSurface s = analyze(h, noisy_sphere_finest(h, c, 0.01), c.faces, cr);
+  s.level_colors = {std::vector<Vec3>(8, Vec3(0.1, 0.2, 0.3)), {}, {}};
+  const auto dir = std::filesystem::temp_directory_path() / ("patina_multires_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string pmr = (dir / "s.pmr").string();
+  write_pmr(s, pmr);
+  MultiresSurface t = read_pmr(pmr);
+  ASSERT_EQ(t.levels.size(), s.levels.size());
+  for (std::size_t l = 0; l < s.levels.size(); ++l) {
+    EXPECT_EQ(t.levels[l].points, s.levels[l].points);
+    EXPECT_EQ(t.levels[l].faces, s.levels[l].faces);
+    EXPECT_EQ(t.details[l], s.details[l]);
+  }
+  EXPECT_EQ(t.creases, s.creases);
+  EXPECT_EQ(t.level_colors, s.level_colors);
+  // damaged files are rejected with the file name
+  std::string bytes = slurp(pmr);
+  { std::ofstream(pmr, std::ios::binary) << bytes.substr(0, bytes.size() / 2); }
+  try {
+    read_pmr(pmr);
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.pmr"), std::string::npos) << e.what();
+  }
+  { std::ofstream(pmr, std::ios::binary) << "ply\nnot a pmr"; }
+  try {
+    read_pmr(pmr);
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad magic"), std::string::npos) << e.what();
+  }
+  // OBJ with crease tags: 2 level-0 creases -> 8 at level 2
+  const std::string obj = (dir / "l2.obj").string();
+  write_level_obj(s, 2, obj);
+  const std::string text = slurp(obj);
+  std::size_t tags = 0, at = 0;
+  while ((at = text.find("\nt crease 2/1/0 ", at)) != std::string::npos) ++tags, ++at;
+  EXPECT_EQ(tags, 8u);
+  std::size_t faces = 0;
+  at = 0;
+  while ((at = text.find("\nf ", at)) != std::string::npos) ++faces, ++at;
+  EXPECT_EQ(faces, s.levels[2].faces.size());
+  // PLY of the finest level and of the limit surface
+  write_finest_ply(s, (dir / "f.ply").string(), false);
+  write_finest_ply(s, (dir / "lim.ply").string(), true);
+  EXPECT_NE(slurp((dir / "lim.ply").string()).find("element face " + std::to_string(2 * s.levels[2].faces.size())),
+            std::string::npos);
+  EXPECT_NE(slurp((dir / "f.ply").string()), slurp((dir / "lim.ply").string()));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
