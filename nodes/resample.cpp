@@ -161,6 +161,47 @@ std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const
     for (int f : patch[cf])
       for (int j = 0; j < 4; ++j) out[f][j] = uv[q.faces[f][j]];
     for (int v : verts) local[v] = -1;
+    // where quadrangulate recorded each M_H0 vertex on M_B, use that layout instead (the
+    // straight-edged split of the k-gon); the Tutte layout above stays as the check of the
+    // patch structure and as the fallback for a face whose locations do not resolve
+    if (q.vertex_location.size() == q.points.size()) {
+      bool ok = true;
+      std::vector<std::array<Vec2, 4>> loc(patch[cf].size());
+      for (std::size_t pf = 0; pf < patch[cf].size() && ok; ++pf)
+        for (int j = 0; j < 4 && ok; ++j) {
+          const auto& L = q.vertex_location[q.faces[patch[cf][pf]][j]];
+          const auto& corners = c.faces[cf];
+          if (L.kind == QuadVertexLocation::Kind::Corner) {
+            const auto it = std::find(corners.begin(), corners.end(), L.id);
+            ok = it != corners.end() && std::count(corners.begin(), corners.end(), L.id) == 1;
+            if (ok) loc[pf][j] = polygon_corner(k, int(it - corners.begin()));
+          } else if (L.kind == QuadVertexLocation::Kind::Edge) {
+            const auto& fe = c.face_edges[cf];
+            const auto it = std::find(fe.begin(), fe.end(), L.id);
+            ok = it != fe.end() && std::count(fe.begin(), fe.end(), L.id) == 1 && L.id < int(c.edges.size());
+            if (ok) {
+              const int i = int(it - fe.begin());
+              const bool fwd = c.edges[L.id].v0 == corners[i];
+              const double t = fwd ? L.weight[0] : 1.0 - L.weight[0];
+              loc[pf][j] = polygon_corner(k, i) * (1.0 - t) + polygon_corner(k, i + 1) * t;
+            }
+          } else {
+            ok = L.id == cf;
+            Vec2 u(0, 0);
+            double wsum = 0;
+            for (int m = 0; m < 4 && ok; ++m) {
+              if (L.corner[m] < 0) continue;
+              ok = L.corner[m] < k;
+              u += polygon_corner(k, L.corner[m]) * L.weight[m];
+              wsum += L.weight[m];
+            }
+            ok = ok && std::fabs(wsum - 1.0) < 1e-9;
+            loc[pf][j] = u;
+          }
+        }
+      if (ok)
+        for (std::size_t pf = 0; pf < patch[cf].size(); ++pf) out[patch[cf][pf]] = loc[pf];
+    }
   }
   return out;
 }

@@ -3,7 +3,16 @@
 #include <gtest/gtest.h>
 
 #include "framework/errors.h"
+#include "nodes/cleanup.h"
+#include "nodes/extract.h"
+#include "nodes/hausdorff.h"
+#include "nodes/mesh_measures.h"
+#include "nodes/normal_cvt.h"
+#include "nodes/quadrangulate.h"
 #include "nodes/resample.h"
+#include "nodes/sample_regions.h"
+#include "nodes/smooth_normals.h"
+#include "nodes/spatial_cvt.h"
 
 namespace patina {
 namespace {
@@ -115,6 +124,39 @@ TEST(Resample, OpenBustKeepsItsBoundary) {
   EXPECT_EQ(nb, 4 * 32);
   EXPECT_LT(testing::one_sided_distance(fin, d.mesh, false), 1e-9 * diag(d.mesh));
   std::printf("bust L=5 as one region: input -> finest %.3g %% of the bbox diagonal\n", 100 * testing::one_sided_distance(d.mesh, fin, false) / diag(d.mesh));
+}
+
+// the whole shape path on a real scan: segmentation, M_B, M_H0 (other modules), resample
+TEST(Resample, SmallBunnyThroughThePipeline) {
+  TriMesh mesh = read_mesh(std::string(PATINA_SOURCE_DIR) + "/data/bunny_small.obj");
+  const FaceField n = smooth_normals(mesh);
+  const Partition pn = normal_cvt(mesh, n, nullptr);
+  const Generators g = sample_regions(mesh, pn, nullptr);
+  const Partition ps = spatial_cvt(mesh, g, pn, nullptr);
+  const Partition part = cleanup(mesh, ps, nullptr).partition;
+  const PolyMesh coarse = extract_coarse_mesh(mesh, part);
+  const QuadMesh quads = quadrangulate(coarse);
+  ResampleParams p;
+  p.levels = 4;
+  auto r = resample(mesh, part, coarse, quads, p);
+  const auto& fin = r.surface.levels.back();
+  EXPECT_EQ(fin.faces.size(), quads.faces.size() * 64);
+  const TriangleSoup a = soup_from_mesh(mesh.mesh);
+  const TriangleSoup b = soup_from_quads(fin.points, fin.faces);
+  HausdorffParams hp;
+  hp.samples = 100000;
+  const auto hd = hausdorff(a, b, hp);
+  const double vr = signed_volume(b) / signed_volume(a);
+  std::printf("bunny_small L=4: %zu M_H0 quads, Hausdorff %.4f %% of the bbox diagonal, volume ratio %.5f\n",
+              quads.faces.size(), 100 * hd.max / hd.diag_a, vr);
+  // finest control points lie on the input
+  double on = 0;
+  ClosestPointIndex idx(a);
+  for (const auto& q : fin.points) on = std::max(on, idx.distance(q));
+  EXPECT_LT(on, 1e-9 * hd.diag_a);
+  EXPECT_LT(hd.max / hd.diag_a, 0.01);
+  EXPECT_GT(vr, 0.99);
+  EXPECT_LT(vr, 1.01);
 }
 
 TEST(Resample, RejectsBadInput) {
