@@ -182,9 +182,29 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "rendered %zu intermediates into %s\n", files.size(), (out / "renders").string().c_str());
       }
       if (!failed && !g.outputs.empty()) {
+        // Outputs already written from the same node keys are up to date (like make): a
+        // manifest in the output folder records which key each file was written from.
+        const fs::path manifest_file = out / ".patina-outputs.json";
+        nlohmann::json manifest = nlohmann::json::object();
+        if (fs::is_regular_file(manifest_file)) {
+          try {
+            std::ifstream in(manifest_file);
+            manifest = nlohmann::json::parse(in);
+          } catch (const std::exception&) {
+            manifest = nlohmann::json::object();
+          }
+        }
+        Graph todo_graph = g;
+        todo_graph.outputs.clear();
+        for (const auto& o : g.outputs) {
+          std::string stamp = rep.node(o.source.node)->key.hex() + "." + o.source.port;
+          if (manifest.value(o.file, std::string()) == stamp && fs::exists(out / o.file)) continue;
+          todo_graph.outputs.push_back(o);
+          manifest[o.file] = stamp;
+        }
         // A hit whose value was not loaded: load what the outputs need.
         std::vector<std::string> targets;
-        for (const auto& o : g.outputs) {
+        for (const auto& o : todo_graph.outputs) {
           targets.push_back(o.source.node);
           for (const auto& [p, w] : g.node(o.source.node)->in)
             if (!w.from_input) targets.push_back(w.node);
@@ -193,8 +213,12 @@ int main(int argc, char** argv) {
         eo2.targets = targets;
         eo2.progress = false;
         eo2.summary = false;
-        RunReport vals = ex.run(g, eo2);
-        write_outputs(out, g, vals, registry);
+        if (!todo_graph.outputs.empty()) {
+          RunReport vals = ex.run(g, eo2);
+          fs::remove(manifest_file);  // stale while files are rewritten
+          write_outputs(out, todo_graph, vals, registry);
+          std::ofstream(manifest_file) << manifest.dump(2) << "\n";
+        }
       }
       std::printf("report: %s\n", (out / "report.html").string().c_str());
       std::printf("        %s\n", (out / "report.json").string().c_str());

@@ -62,7 +62,8 @@ fs::path Cache::entry_path(const Hash128& key) const {
 
 bool Cache::contains(const Hash128& key) const { return enabled() && fs::is_regular_file(entry_path(key)); }
 
-std::optional<NodeOutputs> Cache::load(const Hash128& key, const Registry& registry, std::string* warning) const {
+std::optional<NodeOutputs> Cache::load(const Hash128& key, const Registry& registry, std::string* warning,
+                                       const std::vector<std::string>* only_types) const {
   if (!enabled()) return std::nullopt;
   fs::path p = entry_path(key);
   std::error_code ec;
@@ -90,6 +91,7 @@ std::optional<NodeOutputs> Cache::load(const Hash128& key, const Registry& regis
         fs::remove(p, ec);
         return std::nullopt;
       }
+      if (only_types && std::find(only_types->begin(), only_types->end(), type) == only_types->end()) continue;
       BinaryReader pr(payload);
       out[port] = vt->read(pr);
       if (!pr.at_end()) return discard("value '" + port + "' has trailing bytes");

@@ -36,8 +36,11 @@ class Cache {
   bool contains(const Hash128& key) const;
   //! Loads the outputs stored under key. Returns nullopt on a miss. A damaged entry is
   //! deleted, `warning` says why, and nullopt is returned.
+  //! With `only_types`, decodes just the outputs of those value types (the rest is still
+  //! checksummed, not decoded): the reports need a node's Metrics, not its meshes.
   std::optional<NodeOutputs> load(const Hash128& key, const Registry& registry,
-                                  std::string* warning = nullptr) const;
+                                  std::string* warning = nullptr,
+                                  const std::vector<std::string>* only_types = nullptr) const;
   //! Checks an entry's checksum without decoding it. A damaged entry is deleted and
   //! `warning` says why; returns false then (and on a miss).
   bool verify(const Hash128& key, std::string* warning = nullptr) const;

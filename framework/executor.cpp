@@ -97,6 +97,8 @@ struct State {
   NodeRun run;
   bool needed = false;      // on the way to a target
   bool need_value = false;  // some consumer or the caller wants its outputs
+  bool report_only = false;  // ... only its Metrics, for the reports
+  bool partial = false;      // value holds only the Metrics outputs
   bool processed = false;
   std::optional<NodeOutputs> value;
   std::mutex m;
@@ -175,11 +177,14 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
   for (auto it = order.rbegin(); it != order.rend(); ++it) {
     auto& s = st[*it];
     if (!s.needed) continue;
-    if (targets.count(*it)) s.need_value = true;
-    for (const auto& o : s.spec->outputs)
-      if (o.type == "Metrics") s.need_value = true;
+    bool full = targets.count(*it) > 0;
     for (const auto& u : s.users)
-      if (st[u].needed && st[u].run.status == NodeStatus::Miss) s.need_value = true;
+      if (st[u].needed && st[u].run.status == NodeStatus::Miss) full = true;
+    bool metrics = false;
+    for (const auto& o : s.spec->outputs)
+      if (o.type == "Metrics") metrics = true;
+    s.need_value = full || metrics;
+    s.report_only = !full && metrics;
   }
   const std::size_t total = needed.size();
   std::atomic<std::size_t> finished{0};
@@ -194,15 +199,20 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
 
   // Makes st[id].value available: loads it from the cache, or computes it (after making its
   // inputs available). Called only for processed nodes' upstreams or from process().
-  std::function<void(const std::string&)> ensure = [&](const std::string& id) {
+  // `report_only`: the caller wants just the node's Metrics (see State::partial).
+  static const std::vector<std::string> kMetricsOnly = {"Metrics"};
+  std::function<void(const std::string&, bool)> ensure = [&](const std::string& id, bool report_only) {
     auto& s = st[id];
     std::lock_guard lock(s.m);
-    if (s.value || s.run.status == NodeStatus::Failed || s.run.status == NodeStatus::Skipped) return;
+    if ((s.value && (!s.partial || report_only)) || s.run.status == NodeStatus::Failed ||
+        s.run.status == NodeStatus::Skipped)
+      return;
     auto ts = Clock::now();
     if (s.run.status == NodeStatus::Hit) {
       std::string warning;
-      if (auto v = cache_.load(s.run.key, registry_, &warning)) {
+      if (auto v = cache_.load(s.run.key, registry_, &warning, report_only ? &kMetricsOnly : nullptr)) {
         s.value = std::move(*v);
+        s.partial = report_only;
         s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
         return;
       }
@@ -222,7 +232,7 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
         inputs[port] = f;
         continue;
       }
-      ensure(w.node);
+      ensure(w.node, false);
       auto& u = st[w.node];
       if (!u.value) {
         s.run.status = NodeStatus::Skipped;
@@ -241,6 +251,7 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
       s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
       if (!s.spec->side_effect) cache_.store(s.run.key, s.run.type, id, out, registry_);
       s.value = std::move(out);
+      s.partial = false;
     } catch (const std::exception& e) {
       s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
       s.run.status = NodeStatus::Failed;
@@ -280,7 +291,7 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
       s.run.status = NodeStatus::Skipped;
       s.run.error = why;
     } else if (s.run.status == NodeStatus::Miss || s.need_value) {
-      ensure(id);
+      ensure(id, s.run.status == NodeStatus::Hit && s.report_only);
     } else {
       // A hit nobody needs to decode: still check it, so damage is reported and repaired now.
       std::string warning;
@@ -291,7 +302,7 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
                        warning.empty() ? "cache entry vanished; recomputing" : warning.c_str());
         }
         s.run.status = NodeStatus::Miss;
-        ensure(id);
+        ensure(id, false);
       }
     }
     say(s);

@@ -1,6 +1,7 @@
 #include "framework/registry.h"
 
 #include <algorithm>
+#include <fstream>
 #include <sstream>
 
 #include "framework/errors.h"
@@ -41,6 +42,11 @@ Registry::Registry() {
         m->data = json::parse(r.str());
         return m;
       }});
+  add_exporter("Metrics", ".json", "the table as JSON", [](const Value& v, const std::filesystem::path& p) {
+    std::ofstream out(p);
+    out << value_as<Metrics>(v).data.dump(2) << "\n";
+    if (!out) throw IoError(p.string() + ": cannot write");
+  });
 }
 
 void Registry::add_type(ValueType type) {

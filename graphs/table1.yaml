@@ -1,0 +1,26 @@
+description: >
+  The report's Table 1 over the meshes in data/: the shape path with L = 4 levels on each,
+  one row per mesh (#F, #CF, Hausdorff as % of the bbox diagonal, volume ratio, shape-number
+  and valence summaries). `patina run graphs/table1.yaml` prints the table and writes it to
+  out/table1/sweep.{md,csv,json}; docs/table1.md puts it beside the report's numbers.
+inputs:
+  mesh: ../data/bunny_closed.obj
+nodes:
+  load:     {type: load-mesh, in: {path: inputs.mesh}}
+  normals:  {type: smooth-normals, in: {mesh: load.mesh}}
+  features: {type: detect-features, in: {mesh: load.mesh}, params: {angle_deg: 45}}
+  pn:       {type: normal-cvt, in: {mesh: load.mesh, normals: normals.normals, constraints: features.constraints}}
+  samples:  {type: sample-regions, in: {mesh: load.mesh, partition: pn.partition, constraints: features.constraints}}
+  ps:       {type: spatial-cvt, in: {mesh: load.mesh, generators: samples.generators, partition: pn.partition, constraints: features.constraints}}
+  clean:
+    type: cleanup
+    in: {mesh: load.mesh, partition: ps.partition, constraints: features.constraints}
+    params: {plane_tol_rel: 0.08, convex_tol_deg: 45}
+  coarse:   {type: extract, in: {mesh: load.mesh, partition: clean.partition, constraints: features.constraints}}
+  quads:    {type: quadrangulate, in: {coarse: coarse.coarse}}
+  surface:  {type: resample, in: {mesh: load.mesh, partition: clean.partition, coarse: coarse.coarse, quads: quads.quads}, params: {levels: 4}}
+  metrics:  {type: metrics, in: {mesh: load.mesh, surface: surface.surface, quads: quads.quads, coarse: coarse.coarse}, params: {samples: 1000000}}
+sweep:
+  inputs:
+    mesh: [../data/blub_triangulated.obj, ../data/bunny_closed.obj, ../data/bun_zipper.ply,
+           ../data/fandisk.obj, ../data/demosthenes_lowres.obj, ../data/spot_triangulated.obj]
