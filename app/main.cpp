@@ -160,6 +160,7 @@ int main(int argc, char** argv) {
         return 0;
       }
       eo.throw_on_failure = false;
+      eo.metrics_only_for_reports = true;  // the report needs Metrics; outputs are loaded below
       Executor ex(registry, c);
       // Values of declared outputs are needed; everything else only as far as needed.
       RunReport rep = ex.run(g, eo);

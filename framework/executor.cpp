@@ -184,7 +184,7 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
     for (const auto& o : s.spec->outputs)
       if (o.type == "Metrics") metrics = true;
     s.need_value = full || metrics;
-    s.report_only = !full && metrics;
+    s.report_only = !full && metrics && opt.metrics_only_for_reports;
   }
   const std::size_t total = needed.size();
   std::atomic<std::size_t> finished{0};

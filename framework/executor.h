@@ -52,6 +52,9 @@ struct ExecOptions {
   bool summary = true;               //!< the table at the end
   bool throw_on_failure = true;
   std::filesystem::path out_dir;     //!< handed to side-effect nodes (Context::output_dir)
+  //! true: a cached node that is loaded only for the reports gets just its Metrics outputs
+  //! decoded (RunReport::values then lacks its other outputs); false: all of them
+  bool metrics_only_for_reports = false;
 };
 
 class Executor {

@@ -64,6 +64,22 @@ TEST_F(Exec, SecondRunIsAllHits) {
   EXPECT_EQ(value_as<Metrics>(*r2.values.at("m").at("metrics")).data["value"], 60.0);
 }
 
+TEST_F(Exec, ReportsOnlyModeDecodesJustTheMetricsOfAHit) {
+  Cache cache(dir / "cache");
+  Graph g = load("nodes:\n  a: {type: const}\n  m: {type: measure, in: {in: a.out}}\n  p: {type: pair, in: {in: a.out}}\n");
+  run(g, cache);
+  ExecOptions o;
+  o.metrics_only_for_reports = true;
+  auto r = run(g, cache, o);
+  EXPECT_EQ(r.node("m")->status, NodeStatus::Hit);
+  EXPECT_EQ(r.values.at("m").count("metrics"), 1u);
+  EXPECT_EQ(r.values.count("p"), 0u);  // not needed, not decoded
+  o.metrics_only_for_reports = false;
+  o.targets = {"p"};
+  auto t = run(g, cache, o);
+  EXPECT_DOUBLE_EQ(number(t, "p", "hi"), 2.0);
+}
+
 TEST_F(Exec, SetRecomputesExactlyTheNodeAndItsDescendants) {
   Cache cache(dir / "cache");
   run(load(kChain), cache);
