@@ -5,6 +5,7 @@
 #include <OpenMesh/Core/System/omstream.hh>
 
 #include "nodes/mesh_io.h"
+#include "nodes/image_io.h"
 
 #include <algorithm>
 #include <cctype>
@@ -19,7 +20,6 @@
 #include <set>
 #include <sstream>
 
-#include <OpenImageIO/imageio.h>
 
 #include "framework/errors.h"
 
@@ -920,33 +920,10 @@ TriMesh build_trimesh(const RawMesh& raw, const LoadMeshOptions& opts, RepairLog
 
 // -------------------------------------------------------------------------------------------
 
-Image read_image(const std::string& path) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in)
-    throw IoError(fs::path(path).filename().string() + ": cannot read image '" + path + "': " + OIIO::geterror());
-  const auto& spec = in->spec();
-  Image img;
-  img.width = spec.width;
-  img.height = spec.height;
-  img.channels = spec.nchannels;
-  img.pixels.resize(std::size_t(img.width) * img.height * img.channels);
-  if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
-    throw IoError(fs::path(path).filename().string() + ": cannot decode image: " + in->geterror());
-  in->close();
-  return img;
-}
+// One image IO for the project: nodes/image_io (OpenImageIO).
+Image read_image(const std::string& path) { return load_image(path); }
 
-void write_image(const Image& image, const std::string& path) {
-  if (image.width <= 0 || image.height <= 0 || image.channels <= 0 ||
-      image.pixels.size() != std::size_t(image.width) * image.height * image.channels)
-    throw InvalidInput("write_image: image is empty or its pixel array does not match " + std::to_string(image.width) +
-                       "x" + std::to_string(image.height) + "x" + std::to_string(image.channels));
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw IoError("cannot write image '" + path + "': " + OIIO::geterror());
-  OIIO::ImageSpec spec(image.width, image.height, image.channels, OIIO::TypeDesc::UINT8);
-  if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data()) || !out->close())
-    throw IoError("cannot write image '" + path + "': " + out->geterror());
-}
+void write_image(const Image& image, const std::string& path) { save_image(image, path); }
 
 std::array<unsigned char, 3> region_color(int r) {
   // Tableau-20-like palette, then golden-ratio hues for more regions

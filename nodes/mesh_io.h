@@ -60,9 +60,10 @@ LoadedMesh load_mesh_file(const std::string& path, const LoadMeshOptions& opts =
 //! ones included), for the input's content hash. Reads only `mtllib` / `map_Kd` lines.
 std::vector<std::filesystem::path> obj_sidecars(const std::filesystem::path& obj);
 
-//! Loads an image through OpenImageIO (any format it reads), values in [0, 1].
+//! Loads an image through OpenImageIO (any format it reads), values in [0, 1]; same as
+//! load_image in nodes/image_io.h.
 Image read_image(const std::string& path);
-//! Writes an 8-bit image (format by extension: .png, .jpg, .tif, ...).
+//! Writes an image by extension; same as save_image in nodes/image_io.h.
 void write_image(const Image& image, const std::string& path);
 
 //! A categorical color for region `r` (deterministic), 8-bit RGB.
