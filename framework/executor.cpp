@@ -108,8 +108,14 @@ struct State {
 }  // namespace
 
 std::map<std::string, Hash128> Executor::keys(const Graph& graph) const {
-  std::map<std::string, Hash128> file_keys, out;
+  std::map<std::string, Hash128> file_keys;
   for (const auto& in : graph.inputs) file_keys[in.name] = registry_.hash_input_file(in.path);
+  return keys(graph, file_keys);
+}
+
+std::map<std::string, Hash128> Executor::keys(const Graph& graph,
+                                              const std::map<std::string, Hash128>& file_keys) const {
+  std::map<std::string, Hash128> out;
   for (const auto& id : graph.topological_order()) {
     const NodeDecl* d = graph.node(id);
     const NodeSpec* spec = registry_.node(d->type);
@@ -138,8 +144,12 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
   if (opt.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(opt.threads));
 
   RunReport report;
-  for (const auto& in : graph.inputs) report.inputs.push_back(InputRun{in.name, in.path, registry_.hash_input_file(in.path)});
-  auto keys = this->keys(graph);
+  std::map<std::string, Hash128> file_keys;
+  for (const auto& in : graph.inputs) {
+    report.inputs.push_back(InputRun{in.name, in.path, registry_.hash_input_file(in.path)});
+    file_keys[in.name] = report.inputs.back().content;
+  }
+  auto keys = this->keys(graph, file_keys);  // input files are read once per run
   auto order = graph.topological_order();
 
   std::map<std::string, State> st;

@@ -65,6 +65,8 @@ class Executor {
   std::map<std::string, Hash128> keys(const Graph& graph) const;
 
  private:
+  //! keys from already computed input-file hashes (input name -> content hash)
+  std::map<std::string, Hash128> keys(const Graph& graph, const std::map<std::string, Hash128>& file_keys) const;
   const Registry& registry_;
   const Cache& cache_;
 };
