@@ -51,7 +51,7 @@ target_include_directories(patina_framework PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_options(patina_framework PRIVATE ${PATINA_WARNINGS})
 target_link_libraries(patina_framework
   PUBLIC nlohmann_json::nlohmann_json TBB::tbb
-  PRIVATE yaml-cpp PkgConfig::XXHASH)
+  PRIVATE yaml-cpp PkgConfig::XXHASH ${CMAKE_DL_LIBS})
 target_compile_definitions(patina_framework PRIVATE PATINA_VERSION="${PROJECT_VERSION}")
 
 # --- nodes: mesh types, geometry kernels, one file per node ------------------------------
@@ -61,7 +61,16 @@ target_compile_options(patina_nodes PRIVATE ${PATINA_WARNINGS})
 target_compile_definitions(patina_nodes PUBLIC _USE_MATH_DEFINES)
 target_link_libraries(patina_nodes
   PUBLIC patina_framework OpenMeshCore Eigen3::Eigen TBB::tbb
-  PRIVATE patina_osd PkgConfig::OIIO embree)
+  PRIVATE patina_osd embree)
+
+# OpenImageIO is loaded on the first image read/write (framework/plugin.h): linked directly it
+# adds ~250 shared libraries and ~0.5 s to every start of every program.
+add_library(patina_image_oiio MODULE ${CMAKE_SOURCE_DIR}/nodes/plugins/image_oiio.cpp)
+target_include_directories(patina_image_oiio PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_options(patina_image_oiio PRIVATE ${PATINA_WARNINGS} -fvisibility=hidden)
+target_link_libraries(patina_image_oiio PRIVATE PkgConfig::OIIO)
+set_target_properties(patina_image_oiio PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_dependencies(patina_nodes patina_image_oiio)
 
 # --- viewer: VTK lives here only ---------------------------------------------------------
 if(PATINA_BUILD_VIEWER)
@@ -78,11 +87,17 @@ endif()
 
 # --- the patina command ------------------------------------------------------------------
 file(GLOB PATINA_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp)
+# `patina` has no VTK (fast start); `patina-view`, the same program with the viewer, runs the
+# commands that draw or write .vtp (patina hands them over, app/main.cpp).
 add_executable(patina ${PATINA_APP_SOURCES})
 target_compile_options(patina PRIVATE ${PATINA_WARNINGS})
 target_link_libraries(patina PRIVATE patina_nodes CLI11::CLI11)
 if(PATINA_BUILD_VIEWER)
-  target_link_libraries(patina PRIVATE patina_viewer)
+  add_executable(patina-view ${PATINA_APP_SOURCES})
+  target_compile_options(patina-view PRIVATE ${PATINA_WARNINGS})
+  target_link_libraries(patina-view PRIVATE patina_nodes patina_viewer CLI11::CLI11)
+  target_compile_definitions(patina PRIVATE PATINA_VIEWER_EXE="patina-view")
+  add_dependencies(patina patina-view)
 endif()
 
 # --- tests: one executable per *_test.cpp ------------------------------------------------
@@ -107,6 +122,7 @@ if(PATINA_BUILD_TESTS)
       if(suite STREQUAL "viewer" OR suite STREQUAL "graphs")
         if(PATINA_BUILD_VIEWER)
           target_link_libraries(${target} PRIVATE patina_viewer ${VTK_LIBRARIES})
+          target_compile_definitions(${target} PRIVATE PATINA_TEST_HAVE_VIEWER=1)
         endif()
       endif()
       add_dependencies(${target} patina)

@@ -1,5 +1,9 @@
 // The `patina` command: run graphs, list nodes, export intermediates, manage the cache.
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 
@@ -74,8 +78,63 @@ std::pair<std::string, std::string> resolve_node_port(const Graph& g, const Regi
 std::function<std::vector<fs::path>(const Graph&, const RunReport&, const fs::path&)> render_run;
 
 #ifndef PATINA_HAVE_VIEWER
-void add_viewer_commands(CLI::App&, const Registry&) {}
+// The viewer (VTK) lives in a second executable next to this one, `patina-view`, built from
+// the same sources plus viewer/. Keeping VTK's ~50 shared libraries out of `patina` keeps its
+// start-up (and so a warm, all-hits run) short. Commands that draw or write .vtp are handed
+// over to it with the same arguments (see forward_to_viewer); these stubs keep them in --help.
+void add_viewer_commands(CLI::App& app, const Registry&) {
+  for (auto [name, doc] : {std::pair{"view", "open intermediates in the VTK viewer (runs what is not cached)"},
+                           std::pair{"render", "render every intermediate of a run to PNGs in DIR"}}) {
+    auto* c = app.add_subcommand(name, doc);
+    c->allow_extras();
+    c->callback([name = std::string(name)] {
+      throw ConfigError("patina " + name + ": this build has no viewer (configure with -DPATINA_BUILD_VIEWER=ON)");
+    });
+  }
+}
 #endif
+
+namespace {
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+//! Whether the command line needs VTK: view, render, run --render, export to .vtp.
+bool needs_viewer(int argc, char** argv) {
+  if (argc < 2) return false;
+  const std::string cmd = argv[1];
+  if (cmd == "view" || cmd == "render") return true;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (cmd == "run" && a == "--render") return true;
+    if (cmd == "export" && ends_with(a, ".vtp")) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+//! In the viewer-less `patina`: replaces the process by `patina-view` (same folder) when the
+//! command needs the viewer and that program exists. Returns only when it does not.
+void forward_to_viewer(int argc, char** argv) {
+#if !defined(PATINA_HAVE_VIEWER) && defined(PATINA_VIEWER_EXE)
+  if (!needs_viewer(argc, argv)) return;
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return;
+  fs::path viewer = exe.parent_path() / PATINA_VIEWER_EXE;
+  if (!fs::exists(viewer, ec)) return;  // the stubs above explain
+  std::vector<char*> args(argv, argv + argc);
+  args.push_back(nullptr);
+  execv(viewer.c_str(), args.data());
+  std::fprintf(stderr, "warning: cannot start %s (%s)\n", viewer.c_str(), std::strerror(errno));
+#else
+  (void)argc;
+  (void)argv;
+  (void)&needs_viewer;
+#endif
+}
 
 }  // namespace patina::app
 
@@ -83,6 +142,7 @@ using namespace patina;
 using namespace patina::app;
 
 int main(int argc, char** argv) {
+  forward_to_viewer(argc, argv);
   Registry registry;
   try {
     register_all(registry);

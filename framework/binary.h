@@ -57,10 +57,12 @@ class BinaryReader {
   std::uint64_t u64() { return pod<std::uint64_t>(); }
   std::int64_t i64() { return pod<std::int64_t>(); }
   double f64() { return pod<double>(); }
-  std::string str() {
+  std::string str() { return std::string(view()); }
+  //! Like str(), without copying: valid as long as the reader's data.
+  std::string_view view() {
     auto n = u64();
     need(n);
-    std::string s(data_.substr(pos_, n));
+    std::string_view s = data_.substr(pos_, n);
     pos_ += n;
     return s;
   }

@@ -1,5 +1,8 @@
 #include "framework/cache.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -21,13 +24,34 @@ namespace {
 constexpr char kMagic[8] = {'P', 'A', 'T', 'I', 'N', 'A', 'C', '1'};
 constexpr std::uint32_t kFormat = 1;
 
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) return {};
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+// A read-only view of a whole file (mmap: hashing and decoding read the page cache in place;
+// reading entries into strings made a warm run mostly memmove and page faults).
+class MappedFile {
+ public:
+  explicit MappedFile(const fs::path& p) {
+    int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return;
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && st.st_size > 0) {
+      void* m = ::mmap(nullptr, std::size_t(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
+      if (m != MAP_FAILED) {
+        data_ = static_cast<const char*>(m);
+        size_ = std::size_t(st.st_size);
+      }
+    }
+    ::close(fd);
+  }
+  ~MappedFile() {
+    if (data_) ::munmap(const_cast<char*>(data_), size_);
+  }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  std::string_view view() const { return data_ ? std::string_view(data_, size_) : std::string_view(); }
+
+ private:
+  const char* data_ = nullptr;
+  std::size_t size_ = 0;
+};
 
 struct Header {
   Hash128 key;
@@ -36,7 +60,7 @@ struct Header {
 
 // Verifies magic and checksum; returns a reader positioned after the header.
 // Throws IoError describing the damage.
-Header check(const std::string& bytes, BinaryReader& r) {
+Header check(std::string_view bytes, BinaryReader& r) {
   if (bytes.size() < sizeof kMagic + 4 + 16 + 8) throw IoError("truncated (" + std::to_string(bytes.size()) + " bytes)");
   if (!std::equal(kMagic, kMagic + 8, bytes.data())) throw IoError("not a Patina cache entry (bad magic)");
   std::uint64_t stored;
@@ -68,7 +92,8 @@ std::optional<NodeOutputs> Cache::load(const Hash128& key, const Registry& regis
   fs::path p = entry_path(key);
   std::error_code ec;
   if (!fs::is_regular_file(p, ec)) return std::nullopt;
-  std::string bytes = read_all(p);
+  MappedFile file(p);
+  std::string_view bytes = file.view();
   auto discard = [&](const std::string& why) -> std::optional<NodeOutputs> {
     if (warning) *warning = "cache entry " + p.string() + " is damaged (" + why + "); discarded, recomputing";
     fs::remove(p, ec);
@@ -83,7 +108,7 @@ std::optional<NodeOutputs> Cache::load(const Hash128& key, const Registry& regis
     for (std::uint32_t i = 0; i < n; ++i) {
       std::string port = r.str(), type = r.str();
       std::uint32_t version = r.u32();
-      std::string payload = r.str();
+      std::string_view payload = r.view();
       const ValueType* vt = registry.type(type);
       if (!vt || !vt->read) return discard("unknown value type '" + type + "'");
       if (vt->version != version) {
@@ -108,7 +133,8 @@ bool Cache::verify(const Hash128& key, std::string* warning) const {
   fs::path p = entry_path(key);
   std::error_code ec;
   if (!fs::is_regular_file(p, ec)) return false;
-  std::string bytes = read_all(p);
+  MappedFile file(p);
+  std::string_view bytes = file.view();
   try {
     BinaryReader r(bytes);
     Header h = check(bytes, r);
@@ -182,7 +208,8 @@ std::vector<CacheEntryInfo> Cache::list() const {
     info.file = e.path();
     info.bytes = e.file_size();
     info.last_used = e.last_write_time();
-    std::string bytes = read_all(e.path());
+    MappedFile file(e.path());
+    std::string_view bytes = file.view();
     try {
       BinaryReader r(bytes);
       Header h = check(bytes, r);

@@ -5,43 +5,44 @@
 #include <filesystem>
 #include <memory>
 
-#include <OpenImageIO/imageio.h>
-
 #include "framework/errors.h"
+#include "framework/plugin.h"
+#include "nodes/plugins/image_plugin.h"
 
 namespace patina {
 
+namespace {
+
+struct ImagePlugin {
+  PatinaImageLoadFn load;
+  PatinaImageSaveFn save;
+};
+
+const ImagePlugin& plugin() {
+  static const ImagePlugin p = [] {
+    const std::string why = "reading and writing images (OpenImageIO)";
+    auto abi = reinterpret_cast<PatinaImageAbiFn>(plugin_symbol("image_oiio", "patina_image_abi", why));
+    if (abi() != kPatinaImagePluginAbi)
+      throw IoError(why + ": libpatina_image_oiio.so is from another Patina version (ABI " +
+                    std::to_string(abi()) + ", expected " + std::to_string(kPatinaImagePluginAbi) + "); rebuild it");
+    return ImagePlugin{reinterpret_cast<PatinaImageLoadFn>(plugin_symbol("image_oiio", "patina_image_load", why)),
+                       reinterpret_cast<PatinaImageSaveFn>(plugin_symbol("image_oiio", "patina_image_save", why))};
+  }();
+  return p;
+}
+
+[[noreturn]] void rethrow(int code, const std::string& message) {
+  if (code == 2) throw InvalidInput(message);
+  throw IoError(message);
+}
+
+}  // namespace
+
 Image load_image(const std::string& path) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) {
-    throw IoError(path + ": cannot read image (" + OIIO::geterror() +
-                  "); check the path and that the format is one OpenImageIO reads");
-  }
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
-    throw InvalidInput(path + ": empty image (" + std::to_string(spec.width) + "x" +
-                       std::to_string(spec.height) + ")");
-  }
-  const int nc = spec.nchannels;
-  std::vector<float> raw(std::size_t(spec.width) * spec.height * nc);
-  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, raw.data())) {
-    std::string err = in->geterror();
-    throw IoError(path + ": cannot decode image (" + err + ")");
-  }
-  in->close();
   Image img;
-  img.width = spec.width;
-  img.height = spec.height;
-  img.channels = nc >= 4 ? 4 : 3;
-  img.pixels.resize(std::size_t(img.width) * img.height * img.channels);
-  const std::size_t n = std::size_t(img.width) * img.height;
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int c = 0; c < img.channels; ++c) {
-      const int src = nc >= 3 ? c : (c < 3 ? 0 : 1);  // grey (+alpha) expands to RGB(A)
-      float v = raw[i * nc + std::min(src, nc - 1)];
-      img.pixels[i * img.channels + c] = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
-    }
-  }
+  std::string error;
+  if (int rc = plugin().load(path.c_str(), &img.width, &img.height, &img.channels, &img.pixels, &error))
+    rethrow(rc, error);
   return img;
 }
 
@@ -52,28 +53,9 @@ void save_image(const Image& image, const std::string& path) {
                        std::to_string(image.width) + "x" + std::to_string(image.height) + "x" +
                        std::to_string(image.channels) + ")");
   }
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-  OIIO::TypeDesc format = OIIO::TypeDesc::UINT8;
-  if (ext == ".tif" || ext == ".tiff") format = OIIO::TypeDesc::UINT16;
-  if (ext == ".exr") format = OIIO::TypeDesc::HALF;
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) {
-    throw IoError(path + ": no image writer for extension '" + ext + "' (" + OIIO::geterror() +
-                  "); use .png, .tif or .exr");
-  }
-  OIIO::ImageSpec spec(image.width, image.height, image.channels, format);
-  if (!out->open(path, spec)) {
-    std::string err = out->geterror();
-    throw IoError(path + ": cannot open for writing (" + err + ")");
-  }
-  std::vector<float> clamped(image.pixels.size());
-  for (std::size_t i = 0; i < clamped.size(); ++i) clamped[i] = std::clamp(image.pixels[i], 0.0f, 1.0f);
-  if (!out->write_image(OIIO::TypeDesc::FLOAT, clamped.data())) {
-    std::string err = out->geterror();
-    throw IoError(path + ": cannot write image (" + err + ")");
-  }
-  out->close();
+  std::string error;
+  if (int rc = plugin().save(path.c_str(), image.width, image.height, image.channels, image.pixels.data(), &error))
+    rethrow(rc, error);
 }
 
 void sample_bilinear(const Image& image, double u, double v, UvWrap wrap, float* out) {

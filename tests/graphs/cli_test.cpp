@@ -147,4 +147,64 @@ TEST(Cli, GraphDot) {
   EXPECT_NE(r.out.find("\"load\" -> \"normals\""), std::string::npos) << r.out;
 }
 
+
+// `patina` keeps VTK and OpenImageIO out of its process (they load on demand: the image
+// plugin, the patina-view program); a warm all-hits run is dominated by start-up otherwise.
+TEST(Cli, PatinaStartsWithoutVtkOrOpenImageIo) {
+  // LD_TRACE_LOADED_OBJECTS makes the dynamic loader list what the program would load
+  auto r = run_patina("--version", {});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string cmd = std::string("LD_TRACE_LOADED_OBJECTS=1 '") + PATINA_BINARY + "'";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string libs;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) libs.append(buf, n);
+  ::pclose(p);
+  ASSERT_NE(libs.find("libOpenMeshCore"), std::string::npos) << "unexpected loader output: " << libs;
+  EXPECT_EQ(libs.find("libvtk"), std::string::npos) << libs;
+  EXPECT_EQ(libs.find("libOpenImageIO"), std::string::npos) << libs;
+}
+
+// Images go through the plugin: the paint graph reads a texture and writes an atlas PNG.
+TEST(Cli, ImagesLoadThroughThePlugin) {
+  const fs::path tmp = temp_dir("cli_image");
+  const fs::path graph = tmp / "image.yaml";
+  std::ofstream(graph) << "inputs:\n  mesh: " << (source_dir() / "data/spot_triangulated.obj").string()
+                       << "\nnodes:\n  load: {type: load-mesh, in: {path: inputs.mesh}, params: {texture: "
+                          "spot_texture.png}}\noutputs:\n  spot.obj: load.mesh\n";
+  auto r = run_patina("run '" + graph.string() + "' -q --no-cache --out '" + (tmp / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(tmp / "out/spot.obj"));
+  bool png = false;
+  for (const auto& e : fs::directory_iterator(tmp / "out")) png |= e.path().extension() == ".png";
+  EXPECT_TRUE(png) << "the texture was not written next to spot.obj";
+}
+
+#ifdef PATINA_TEST_HAVE_VIEWER
+// view / render / run --render / export .vtp are handed to patina-view with the same arguments.
+TEST(Cli, ViewerCommandsAreHandedToPatinaView) {
+  const fs::path tmp = temp_dir("cli_view");
+  const fs::path graph = tmp / "small.yaml";
+  std::ofstream(graph) << "inputs:\n  mesh: " << (source_dir() / "data/bunny_small.obj").string()
+                       << "\nnodes:\n  load: {type: load-mesh, in: {path: inputs.mesh}}\n"
+                          "  normals: {type: smooth-normals, in: {mesh: load.mesh}}\n";
+  const std::string common = "'" + graph.string() + "' -q --cache-dir '" + (tmp / "cache").string() + "'";
+  auto r = run_patina("render " + common + " --size 160x120 '" + (tmp / "renders").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  int pngs = 0;
+  for (const auto& e : fs::directory_iterator(tmp / "renders")) pngs += e.path().extension() == ".png";
+  EXPECT_GE(pngs, 1) << r.out;
+  r = run_patina("export " + common + " --node load '" + (tmp / "bunny.vtp").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(read_text(tmp / "bunny.vtp").find("<VTKFile"), std::string::npos);
+  r = run_patina("run " + common + " --render --out '" + (tmp / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::is_directory(tmp / "out/renders")) << r.err;
+  r = run_patina("--help");
+  EXPECT_NE(r.out.find("render"), std::string::npos) << r.out;
+}
+#endif
+
 }  // namespace
