@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <iterator>
 #include <sstream>
 
 #include "framework/errors.h"
@@ -50,6 +51,33 @@ json report_json(const Graph& graph, const RunReport& run) {
 }
 
 namespace {
+
+std::string read_file_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw IoError(p.string() + ": cannot read the render to embed it in the report");
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// RFC 4648 base64 (for data: URIs)
+std::string base64(const std::string& bytes) {
+  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const unsigned v = (unsigned char)bytes[i] << 16 | (unsigned char)bytes[i + 1] << 8 | (unsigned char)bytes[i + 2];
+    for (int k = 18; k >= 0; k -= 6) out += kAlphabet[(v >> k) & 63];
+  }
+  if (i < bytes.size()) {
+    unsigned v = (unsigned char)bytes[i] << 16;
+    if (i + 1 < bytes.size()) v |= (unsigned char)bytes[i + 1] << 8;
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? kAlphabet[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
 
 bool is_histogram(const json& v) {
   return v.is_object() && v.contains("bins") && v.contains("counts") && v["bins"].is_array() &&
@@ -195,8 +223,8 @@ std::string report_html(const json& r, const fs::path& dir) {
     s << "</table>\n";
     for (const auto& [k, h] : hists) s << svg_histogram(k, h);
   }
-  // Renders written by `patina render DIR/renders` (or `run --render`), embedded as files
-  // next to the report so the page needs no network.
+  // Renders written by `patina render DIR/renders` (or `run --render`), embedded in the page
+  // as data: URIs: report.html is one self-contained file (copy it anywhere, no network).
   std::error_code ec;
   if (fs::is_directory(dir / "renders", ec)) {
     std::vector<fs::path> imgs;
@@ -206,7 +234,7 @@ std::string report_html(const json& r, const fs::path& dir) {
     if (!imgs.empty()) {
       s << "<h2>Renders</h2><div class=\"renders\">";
       for (const auto& p : imgs)
-        s << "<figure class=\"hist\"><img src=\"renders/" << html_escape(p.filename().string()) << "\" alt=\""
+        s << "<figure class=\"hist\"><img src=\"data:image/png;base64," << base64(read_file_bytes(p)) << "\" alt=\""
           << html_escape(p.stem().string()) << "\"><figcaption>" << html_escape(p.stem().string()) << "</figcaption></figure>";
       s << "</div>\n";
     }

@@ -117,7 +117,7 @@ void check_soup(const TriangleSoup& s, const char* what) {
 }  // namespace
 
 SampleSet metro_samples(const TriangleSoup& soup, std::size_t samples, std::uint64_t seed,
-                        std::uint64_t stream) {
+                        std::uint64_t stream, bool with_sources) {
   check_soup(soup, "mesh");
   SampleSet s;
   // 1. vertices
@@ -173,6 +173,10 @@ SampleSet metro_samples(const TriangleSoup& soup, std::size_t samples, std::uint
   s.face_samples = n_face;
   s.points.resize(s.vertex_samples + n_edge + n_face);
   for (std::size_t i = 0; i < s.vertex_samples; ++i) s.points[i] = soup.points[s.vertex_ids[i]];
+  if (with_sources) {
+    s.sources.assign(s.points.size(), {-1, -1, -1});
+    for (std::size_t i = 0; i < s.vertex_samples; ++i) s.sources[i][0] = s.vertex_ids[i];
+  }
 
   if (n_edge > 0) {
     const double step = total_length / double(n_edge);
@@ -189,6 +193,8 @@ SampleSet metro_samples(const TriangleSoup& soup, std::size_t samples, std::uint
         const Vec3& p = soup.points[keys[e] >> 32];
         const Vec3& q = soup.points[keys[e] & 0xffffffffu];
         s.points[s.vertex_samples + j] = p + (q - p) * u;
+        if (with_sources)
+          s.sources[s.vertex_samples + j] = {int(keys[e] >> 32), int(keys[e] & 0xffffffffu), -1};
       }
     });
   }
@@ -214,6 +220,7 @@ SampleSet metro_samples(const TriangleSoup& soup, std::size_t samples, std::uint
         const double sq = std::sqrt(r1);
         s.points[base + j] = soup.points[f[0]] * (1 - sq) + soup.points[f[1]] * (sq * (1 - r2)) +
                              soup.points[f[2]] * (sq * r2);
+        if (with_sources) s.sources[base + j] = f;
       }
     });
   }
@@ -376,12 +383,17 @@ double ClosestPointIndex::distance_hinted(const Vec3& p, int hint, int* triangle
   return q.best;
 }
 
-std::vector<double> ClosestPointIndex::distances(const std::vector<Vec3>& points) const {
+std::vector<double> ClosestPointIndex::distances(const std::vector<Vec3>& points,
+                                                 std::vector<int>* triangles) const {
   std::vector<double> d(points.size());
+  if (triangles) triangles->assign(points.size(), -1);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 1024),
                     [&](const tbb::blocked_range<std::size_t>& r) {
     int hint = -1;  // consecutive samples are close: reuse the last closest triangle
-    for (std::size_t i = r.begin(); i < r.end(); ++i) d[i] = distance_hinted(points[i], hint, &hint);
+    for (std::size_t i = r.begin(); i < r.end(); ++i) {
+      d[i] = distance_hinted(points[i], hint, &hint);
+      if (triangles) (*triangles)[i] = hint;
+    }
   });
   return d;
 }
@@ -440,21 +452,26 @@ HausdorffResult hausdorff(const TriangleSoup& a, const TriangleSoup& b, const Ha
   arena.execute([&] {
     const ClosestPointIndex index_a(a), index_b(b);
     const auto n = static_cast<std::size_t>(p.samples);
+    // The error field on B splats every sample's distance onto the points of B it touches
+    // (max is order-independent: the field does not depend on the thread count).
+    r.b_vertex_error.assign(b.points.size(), 0.0);
+    auto splat = [&](int v, double d) {
+      if (v >= 0 && d > r.b_vertex_error[v]) r.b_vertex_error[v] = d;
+    };
     {
       const SampleSet sa = metro_samples(a, n, p.seed, 0);
-      r.forward = stats_of(sa, index_b.distances(sa.points));
+      std::vector<int> closest;
+      const std::vector<double> da = index_b.distances(sa.points, &closest);
+      r.forward = stats_of(sa, da);
+      for (std::size_t i = 0; i < da.size(); ++i)
+        if (closest[i] >= 0)
+          for (int v : b.triangles[closest[i]]) splat(v, da[i]);
     }
-    const SampleSet sb = metro_samples(b, n, p.seed, 1);
+    const SampleSet sb = metro_samples(b, n, p.seed, 1, /*with_sources=*/true);
     const std::vector<double> db = index_a.distances(sb.points);
     r.backward = stats_of(sb, db);
-    r.b_vertex_error.assign(b.points.size(), 0.0);
-    std::vector<char> done(b.points.size(), 0);
-    for (std::size_t i = 0; i < sb.vertex_samples; ++i) {
-      r.b_vertex_error[sb.vertex_ids[i]] = db[i];
-      done[sb.vertex_ids[i]] = 1;
-    }
-    for (std::size_t v = 0; v < b.points.size(); ++v)
-      if (!done[v]) r.b_vertex_error[v] = index_a.distance(b.points[v]);
+    for (std::size_t i = 0; i < db.size(); ++i)
+      for (int v : sb.sources[i]) splat(v, db[i]);
   });
   r.max = std::max(r.forward.max, r.backward.max);
   const double nf = double(mean_count(r.forward)), nb = double(mean_count(r.backward));

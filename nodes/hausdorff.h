@@ -37,10 +37,13 @@ struct SampleSet {
   std::size_t edge_samples = 0;
   std::size_t face_samples = 0;
   std::vector<int> vertex_ids;  //!< #vertex_samples: which soup point each vertex sample is
+  //! per sample, the soup points it lies between (vertex: itself; edge: its two ends; face:
+  //! the triangle's three), -1 when unused; filled only when asked for (metro_samples)
+  std::vector<std::array<int, 3>> sources;
 };
 //! `stream` separates the two directions' random streams (0 forward, 1 backward).
 SampleSet metro_samples(const TriangleSoup& soup, std::size_t samples, std::uint64_t seed,
-                        std::uint64_t stream = 0);
+                        std::uint64_t stream = 0, bool with_sources = false);
 
 //! Exact closest-point distances to a triangle soup (Embree BVH over float bounds rounded
 //! outward; exact double-precision distance in the callback).
@@ -55,8 +58,9 @@ class ClosestPointIndex {
   //! same, starting from the upper bound given by triangle `hint` (ignored if < 0); the
   //! result does not depend on the hint
   double distance_hinted(const Vec3& p, int hint, int* triangle = nullptr) const;
-  //! distances of many points (TBB parallel over the calling arena)
-  std::vector<double> distances(const std::vector<Vec3>& points) const;
+  //! distances of many points (TBB parallel over the calling arena); `triangles`, when
+  //! given, receives each point's closest triangle
+  std::vector<double> distances(const std::vector<Vec3>& points, std::vector<int>* triangles = nullptr) const;
 
  private:
   struct Impl;
@@ -82,7 +86,10 @@ struct HausdorffResult {
   double mean = 0, rms = 0;  //!< over both directions' mean/RMS samples pooled
   double diag_a = 0;       //!< bbox diagonal of A (the input)
   double diag_metro = 0;   //!< Metro's normalizer, see metro_diagonal
-  std::vector<double> b_vertex_error;  //!< #points of B: distance of each point of B to A
+  //! #points of B, the two-sided error around each point of B: the largest distance of any
+  //! sample (of either direction) lying on a triangle, edge or vertex of B at that point; for
+  //! samples on A, the B triangle closest to them. Its maximum is `max` exactly.
+  std::vector<double> b_vertex_error;
 };
 
 //! A is the input (the scan), B the output surface.

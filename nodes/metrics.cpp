@@ -50,7 +50,7 @@ ValueType error_field_type() {
   ValueType t;
   t.name = ErrorField::kTypeName;
   t.version = 1;
-  t.doc = "triangulated output surface with each vertex's distance to the input (heat map)";
+  t.doc = "triangulated output surface with each vertex's two-sided error (heat map)";
   t.write = [](const Value& v, BinaryWriter& w) { write_error_field(value_as<ErrorField>(v), w); };
   t.read = [](BinaryReader& r) -> ValuePtr { return read_error_field(r); };
   return t;
@@ -60,7 +60,7 @@ void write_error_field_ply(const ErrorField& f, const std::filesystem::path& pat
   std::ofstream out(path, std::ios::binary);
   if (!out) throw IoError(path.string() + ": cannot open for writing; check the folder exists");
   out << "ply\nformat binary_little_endian 1.0\n"
-      << "comment patina ErrorField: error = distance of each vertex to the input mesh\n"
+      << "comment patina ErrorField: error = largest Hausdorff sample distance (either direction) around each vertex\n"
       << "comment normalizer (input bbox diagonal) " << f.normalizer << "\n"
       << "element vertex " << f.points.size() << "\n"
       << "property double x\nproperty double y\nproperty double z\nproperty double error\n"
@@ -296,7 +296,7 @@ NodeSpec make_metrics_spec() {
   };
   s.outputs = {
       {"metrics", "Metrics", "see docs/metrics.md", false},
-      {"error", "ErrorField", "output surface with each vertex's distance to the input", false},
+      {"error", "ErrorField", "output surface with each vertex's two-sided error (its max is the Hausdorff distance)", false},
   };
   s.params = {
       ParamSpec::integer("samples", d.samples, 1, 1e8,

@@ -18,7 +18,11 @@ namespace patina {
 
 //! A triangulated surface with one error value per vertex, for the viewer's heat map: the
 //! output surface (the finest level's quads split as in split_quad) with, at each vertex,
-//! its exact distance to the input mesh.
+//! the largest distance of the Hausdorff samples around it, in both directions: samples of
+//! the output on its faces, edges and itself, and samples of the input whose closest output
+//! triangle is one of its faces (HausdorffResult::b_vertex_error). The field's maximum is
+//! the Hausdorff distance. (A vertex's own distance alone would be ~0 everywhere: the
+//! resampled vertices lie on the input.)
 struct ErrorField : TypedValue<ErrorField> {
   static constexpr const char* kTypeName = "ErrorField";
   std::vector<Vec3> points;                  //!< #V

@@ -2,6 +2,7 @@
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
@@ -250,6 +251,30 @@ TEST(Hausdorff, SameNumbersWithOneAndTwoThreads) {
   hp.seed = 2;  // a different seed moves the face samples
   const HausdorffResult h3 = hausdorff(a, b, hp);
   EXPECT_NE(h1.forward.mean, h3.forward.mean);
+}
+
+// The error field is two-sided: a spike of the input that the output misses shows on the
+// output vertices around it (the output's own vertices all lie on the input far from it),
+// and the field's maximum is the Hausdorff distance.
+TEST(Hausdorff, ErrorFieldShowsWhatTheOutputMisses) {
+  TriangleSoup a = grid(20, 0.0);
+  const int spike = 10 * 21 + 10;  // the centre vertex, at (0.5, 0.5)
+  a.points[spike][2] = 0.2;
+  const TriangleSoup b = grid(8, 0.0);  // flat; its vertices lie on a except near the spike
+  HausdorffParams hp;
+  hp.samples = 20000;
+  const HausdorffResult h = hausdorff(a, b, hp);
+  EXPECT_NEAR(h.max, 0.2, 1e-12);  // the tip of the spike, a vertex sample of a
+  ASSERT_EQ(h.b_vertex_error.size(), b.points.size());
+  const double field_max = *std::max_element(h.b_vertex_error.begin(), h.b_vertex_error.end());
+  EXPECT_EQ(field_max, h.max);
+  // the vertices of b's triangle under the spike carry it; a corner far away does not
+  ClosestPointIndex ib(b);
+  int t = -1;
+  ib.distance(Vec3(0.5, 0.5, 0.2), &t);
+  ASSERT_GE(t, 0);
+  for (int v : b.triangles[t]) EXPECT_GT(h.b_vertex_error[v], 0.1) << "vertex " << v;
+  EXPECT_LT(h.b_vertex_error[0], 1e-12);
 }
 
 TEST(Hausdorff, RejectsBadInput) {

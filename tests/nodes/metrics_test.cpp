@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "nodes/metrics.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
@@ -116,12 +117,15 @@ TEST(Metrics, ScaledCubeAgainstCube) {
   EXPECT_LE(h["mean_abs"].get<double>(), h["rms_abs"].get<double>());
   EXPECT_LE(h["rms_abs"].get<double>(), h["max_abs"].get<double>());
   EXPECT_EQ(h["forward"]["samples"], 20000);
-  // error field: the output's vertices, each its distance to the input
+  // error field: the output's vertices, each the largest error of the samples around it
   ASSERT_EQ(r.error.points.size(), 8u);
   ASSERT_EQ(r.error.error.size(), 8u);
   EXPECT_EQ(r.error.triangles.size(), 12u);
-  EXPECT_NEAR(r.error.error[0], 0.0, 1e-15);                     // (0,0,0) stays
-  EXPECT_NEAR(r.error.error[7], 0.1 * std::sqrt(3.0), 1e-14);   // (1.1,1.1,1.1)
+  EXPECT_EQ(*std::max_element(r.error.error.begin(), r.error.error.end()), h["max_abs"].get<double>());
+  EXPECT_NEAR(r.error.error[7], 0.1 * std::sqrt(3.0), 1e-14);  // (1.1,1.1,1.1)
+  // (0,0,0) stays put, but its faces move away from the input towards their far corners
+  EXPECT_GT(r.error.error[0], 0.0);
+  EXPECT_LT(r.error.error[0], r.error.error[7]);
   EXPECT_NEAR(r.error.normalizer, std::sqrt(3.0), 1e-15);
   EXPECT_TRUE(m["coarse_faces"].is_null());
   EXPECT_TRUE(m["level_faces"].is_null());
