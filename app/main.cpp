@@ -213,8 +213,14 @@ int main(int argc, char** argv) {
       eo.out_dir = out;
       if (g.sweep) {
         auto res = run_sweep(g, registry, c, eo, out);
-        std::printf("%s", sweep_markdown(res).c_str());
-        std::printf("sweep table: %s (also .csv, .json)\n", (out / "sweep.md").string().c_str());
+        if (!res.summary.empty()) {
+          std::printf("%s", res.summary.c_str());
+          std::printf("summary: %s; every column: %s (also .csv, .json)\n", (out / "table.md").string().c_str(),
+                      (out / "sweep.md").string().c_str());
+        } else {
+          std::printf("%s", sweep_markdown(res).c_str());
+          std::printf("sweep table: %s (also .csv, .json)\n", (out / "sweep.md").string().c_str());
+        }
         for (const auto& row : res.rows)
           if (!row["ok"].get<bool>()) return 1;
         return 0;

@@ -511,8 +511,38 @@ class Loader {
               }
               sw.inputs.emplace_back(name, std::move(files));
             });
+          } else if (k == "table") {
+            if (!v.IsSequence() || v.size() == 0)
+              return error(v, "sweep 'table' must be a list of [LABEL, KEY] pairs, e.g. - [\"#F\", metrics.input_faces]");
+            for (const auto& e : v) {
+              if (!e.IsSequence() || e.size() != 2 || !e[0].IsScalar() || !e[1].IsScalar())
+                return error(e, "sweep 'table': expected [LABEL, KEY], e.g. [HD, metrics.hausdorff.max_pct_diag]");
+              sw.table.emplace_back(e[0].Scalar(), e[1].Scalar());
+            }
+          } else if (k == "reference") {
+            if (!v.IsMap()) return error(v, "sweep 'reference' must be a map with 'title', 'columns' and 'rows'");
+            YAML::Node rows;
+            each_pair(v, "sweep reference key", [&](const std::string& rk, const YAML::Node& rkn, const YAML::Node& rv) {
+              if (rk == "title") sw.reference_title = rv.Scalar();
+              else if (rk == "columns") {
+                if (!rv.IsSequence() || rv.size() == 0) return error(rv, "sweep reference 'columns': expected a list of labels");
+                for (const auto& c : rv) sw.reference_columns.push_back(c.Scalar());
+              } else if (rk == "rows") rows = rv;
+              else error(rkn, "unknown sweep reference key '" + rk + "' (valid: title, columns, rows)");
+            });
+            if (rows) {
+              if (!rows.IsSequence()) return error(rows, "sweep reference 'rows': expected a list of rows");
+              for (const auto& r : rows) {
+                if (!r.IsSequence() || r.size() != sw.reference_columns.size())
+                  return error(r, "sweep reference row: expected a list of " + std::to_string(sw.reference_columns.size()) +
+                                      " values, one per column");
+                std::vector<json> row;
+                for (const auto& c : r) row.push_back(yaml_to_json(c));
+                sw.reference_rows.push_back(std::move(row));
+              }
+            }
           } else {
-            error(kn, "unknown sweep key '" + k + "' (valid: params, inputs)");
+            error(kn, "unknown sweep key '" + k + "' (valid: params, inputs, table, reference)");
           }
         });
       g.sweep = std::move(sw);

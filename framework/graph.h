@@ -58,6 +58,12 @@ struct SweepDecl {
   std::vector<std::pair<std::string, std::vector<nlohmann::json>>> params;
   //! input name -> alternative files (absolute)
   std::vector<std::pair<std::string, std::vector<std::filesystem::path>>> inputs;
+  //! optional summary table: (column label, row key of the sweep table), in order
+  std::vector<std::pair<std::string, std::string>> table;
+  //! optional reference numbers printed beside the summary (e.g. a paper's table)
+  std::string reference_title;
+  std::vector<std::string> reference_columns;
+  std::vector<std::vector<nlohmann::json>> reference_rows;
   SourceLoc loc;
 };
 

@@ -130,6 +130,10 @@ SweepResult run_sweep(const Graph& graph, const Registry& registry, const Cache&
   std::ofstream(dir / "sweep.json") << json{{"columns", columns}, {"rows", result.rows}}.dump(2) << "\n";
   std::ofstream(dir / "sweep.csv") << sweep_csv(result);
   std::ofstream(dir / "sweep.md") << sweep_markdown(result);
+  if (!graph.sweep->table.empty()) {
+    result.summary = sweep_summary_markdown(result, *graph.sweep);
+    std::ofstream(dir / "table.md") << result.summary;
+  }
   if (options.summary) {
     std::fprintf(stderr, "\n%-18s %8s %8s   (over %zu variants)\n", "node", "computed", "reused", variants.size());
     for (const auto& [id, miss, hit] : result.node_counts) std::fprintf(stderr, "%-18s %8d %8d\n", id.c_str(), miss, hit);
@@ -166,6 +170,68 @@ std::string sweep_markdown(const SweepResult& r) {
     s << "|";
     for (const auto& c : r.columns) s << " " << (row.contains(c) ? cell(row[c]) : "") << " |";
     s << "\n";
+  }
+  return s.str();
+}
+
+std::string sweep_summary_markdown(const SweepResult& r, const SweepDecl& decl) {
+  auto fmt = [](const json& v) -> std::string {
+    if (v.is_number_float()) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.4g", v.get<double>());
+      return buf;
+    }
+    if (v.is_null()) return "—";
+    return cell(v);
+  };
+  auto table = [&](const std::vector<std::string>& labels, const std::vector<std::vector<std::string>>& rows) {
+    std::ostringstream s;
+    s << "|";
+    for (const auto& l : labels) s << " " << l << " |";
+    s << "\n|";
+    for (std::size_t i = 0; i < labels.size(); ++i) s << (i ? "---:|" : "---|");
+    s << "\n";
+    for (const auto& row : rows) {
+      s << "|";
+      for (const auto& c : row) s << " " << c << " |";
+      s << "\n";
+    }
+    return s.str();
+  };
+  std::vector<std::string> labels;
+  for (const auto& [label, key] : decl.table) labels.push_back(label);
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> missing;
+  for (const auto& [label, key] : decl.table) {
+    bool any = false;
+    for (const auto& row : r.rows) any |= row.contains(key);
+    if (!any) missing.push_back(key);
+  }
+  for (const auto& row : r.rows) {
+    std::vector<std::string> cells;
+    for (const auto& [label, key] : decl.table) {
+      if (!row.contains(key)) cells.push_back("—");
+      else cells.push_back(fmt(row[key]));
+    }
+    if (!row.value("ok", true)) cells.back() += " (failed: " + row.value("error", std::string("?")) + ")";
+    rows.push_back(std::move(cells));
+  }
+  std::ostringstream s;
+  s << table(labels, rows);
+  if (!missing.empty()) {
+    s << "\nNot in any row (check the key against sweep.csv's header):";
+    for (const auto& k : missing) s << " `" << k << "`";
+    s << "\n";
+  }
+  if (!decl.reference_rows.empty()) {
+    s << "\n" << (decl.reference_title.empty() ? std::string("Reference") : decl.reference_title) << ":\n\n";
+    std::vector<std::vector<std::string>> ref;
+    for (const auto& row : decl.reference_rows) {
+      std::vector<std::string> cells;
+      for (const auto& v : row) cells.push_back(v.is_number_float() ? fmt(v) : cell(v));
+      ref.push_back(std::move(cells));
+    }
+    s << table(decl.reference_columns, ref);
   }
   return s.str();
 }

@@ -27,6 +27,8 @@ struct SweepResult {
   std::vector<std::string> columns;
   //! per node id: how many variants computed (miss) / reused (hit) it
   std::vector<std::tuple<std::string, int, int>> node_counts;
+  //! the sweep's `table:` (and `reference:`) as Markdown; empty without a `table:`
+  std::string summary;
 };
 
 //! Runs every variant; writes DIR/<variant>/report.* and DIR/sweep.{csv,json,md}.
@@ -35,5 +37,8 @@ SweepResult run_sweep(const Graph& graph, const Registry& registry, const Cache&
 
 std::string sweep_csv(const SweepResult& r);
 std::string sweep_markdown(const SweepResult& r);
+//! The `table:` columns of the rows (numbers to 4 significant digits, absent keys as "—"),
+//! then the `reference:` rows under their title. Keys absent from every row are listed.
+std::string sweep_summary_markdown(const SweepResult& r, const SweepDecl& decl);
 
 }  // namespace patina

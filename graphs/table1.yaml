@@ -24,3 +24,23 @@ sweep:
   inputs:
     mesh: [../data/blub_triangulated.obj, ../data/bunny_closed.obj, ../data/bun_zipper.ply,
            ../data/fandisk.obj, ../data/demosthenes_lowres.obj, ../data/spot_triangulated.obj]
+  table:
+    - [model, inputs.mesh]
+    - ["#F", metrics.metrics.input_faces]
+    - ["#CF", metrics.metrics.coarse_faces]
+    - ["HD (% diag)", metrics.metrics.hausdorff.max_pct_diag]
+    - ["HD (% Metro)", metrics.metrics.hausdorff.max_pct_metro]
+    - ["mean (% diag)", metrics.metrics.hausdorff.mean_pct_diag]
+    - [R_V, metrics.metrics.volume_ratio]
+    - ["H_S median", metrics.metrics.shape_stats.median]
+    - ["H_S p90", metrics.metrics.shape_stats.p90]
+    - ["H_V regular", metrics.metrics.valence_stats.regular_interior_fraction]
+    - ["failing regions", clean.report.failing]
+  reference:
+    title: "The report's Table 1 (4 subdivision levels; HD as % of the bbox diagonal)"
+    columns: [model, "#F", "#CF", HD, R_V]
+    rows:
+      - [heart, 7412, 173, 0.01, 0.9994]
+      - [bunny, 71040, 155, 0.02, 0.9981]
+      - [woman, 112478, 219, 0.008, 0.9991]
+      - [pharaoh, 315462, 71, 0.008, 0.9990]

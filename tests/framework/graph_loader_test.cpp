@@ -189,6 +189,23 @@ TEST_F(GraphLoader, SweepValidated) {
   EXPECT_NE(e.find("g.yaml:6:23: sweep parameter 'b.iterations' must be in [1, 1000], got 0"), std::string::npos) << e;
 }
 
+TEST_F(GraphLoader, SweepTableAndReferenceValidated) {
+  const std::string head = "nodes:\n  a: {type: const}\n  b: {type: scale, in: {in: a.out}}\nsweep:\n  params:\n    b.iterations: [1, 2]\n";
+  auto e = error_of(head + "  table:\n    - [only-a-label]\n");
+  EXPECT_NE(e.find("g.yaml:8:7: sweep 'table': expected [LABEL, KEY]"), std::string::npos) << e;
+  e = error_of(head + "  reference:\n    columns: [x, y]\n    rows:\n      - [1, 2, 3]\n");
+  EXPECT_NE(e.find("g.yaml:10:9: sweep reference row: expected a list of 2 values, one per column"), std::string::npos) << e;
+  e = error_of(head + "  refrence: {}\n");
+  EXPECT_NE(e.find("g.yaml:7:3: unknown sweep key 'refrence' (valid: params, inputs, table, reference)"), std::string::npos) << e;
+  Graph g = load(head + "  table:\n    - [\"#it\", b.iterations]\n  reference:\n    title: paper\n    columns: [x]\n    rows: [[1.5]]\n");
+  ASSERT_TRUE(g.sweep);
+  ASSERT_EQ(g.sweep->table.size(), 1u);
+  EXPECT_EQ(g.sweep->table[0], std::make_pair(std::string("#it"), std::string("b.iterations")));
+  EXPECT_EQ(g.sweep->reference_title, "paper");
+  ASSERT_EQ(g.sweep->reference_rows.size(), 1u);
+  EXPECT_EQ(g.sweep->reference_rows[0][0], 1.5);
+}
+
 TEST_F(GraphLoader, DotListsNodesAndWires) {
   Graph g = load("nodes:\n  a: {type: const}\n  b: {type: scale, in: {in: a.out}}\n");
   auto dot = g.to_dot();
