@@ -164,16 +164,12 @@ TEST(Metrics, ShapeNumbersComputedWhenMissing) {
   const MultiresSurface surf = cube_surface();
   MetricsParams p;
   p.samples = 2000;
-  try {
-    const MetricsResult r = compute_metrics(in, &surf, nullptr, nullptr, nullptr, p);
-    EXPECT_EQ(r.metrics["h0_source"], "surface.levels[0]");
-    // a square's shape number is 1: the six unit squares fill the first bin
-    EXPECT_EQ(r.metrics["shape_histogram"]["counts"], json::array({6, 0, 0, 0, 0, 0}));
-    EXPECT_NEAR(r.metrics["shape_stats"]["max"].get<double>(), 1.0, 1e-12);
-    EXPECT_NEAR(quad_shape_number({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}), 1.0, 1e-15);
-  } catch (const std::logic_error& e) {
-    GTEST_SKIP() << e.what();
-  }
+  const MetricsResult r = compute_metrics(in, &surf, nullptr, nullptr, nullptr, p);
+  EXPECT_EQ(r.metrics["h0_source"], "surface.levels[0]");
+  // a square's shape number is 1: the six unit squares fill the first bin
+  EXPECT_EQ(r.metrics["shape_histogram"]["counts"], json::array({6, 0, 0, 0, 0, 0}));
+  EXPECT_NEAR(r.metrics["shape_stats"]["max"].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(quad_shape_number({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}), 1.0, 1e-15);
 }
 
 TEST(Metrics, OpenInputHasNoVolumeRatio) {
