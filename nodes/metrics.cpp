@@ -283,7 +283,7 @@ NodeSpec make_metrics_spec() {
   const MetricsParams d;
   NodeSpec s;
   s.type = "metrics";
-  s.version = 1;
+  s.version = 2;  // 2: two-sided error field
   s.doc = "Hausdorff distance (Metro-style), volume ratio, face counts, M_H0 shape/valence "
           "histograms of an output surface against the input mesh";
   s.inputs = {
