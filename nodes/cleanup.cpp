@@ -38,9 +38,27 @@ std::string fmt(double v) {
   return s.str();
 }
 
-RegionStatus evaluate(const Setup& c, const std::vector<int>& labels, int r, const int* fb,
-                      const int* fe, const Vec3& h, Split& split) {
+// per-thread vertex marks (stamped, so no clearing between regions); results never depend on them
+struct Scratch {
+  std::vector<unsigned> stamp;
+  std::vector<int> slot;
+  unsigned cur = 0;
+  unsigned next(std::size_t nv) {
+    if (stamp.size() < nv) stamp.assign(nv, 0), slot.assign(nv, 0), cur = 0;
+    if (++cur == 0) std::fill(stamp.begin(), stamp.end(), 0u), cur = 1;
+    return cur;
+  }
+};
+thread_local Scratch tl_scratch;
+
+// `lab(f)`: the label of face f (cleanup's merge pass evaluates unions through a relabelling view)
+template <class Lab>
+RegionStatus evaluate(const Setup& c, const Lab& lab, int r, const int* fb, const int* fe, const Vec3& h,
+                      Split& split, bool quick = false) {
+  // quick: stop at the first failing rule (the merge pass only needs pass / fail)
   RegionStatus st;
+  Scratch& sc = tl_scratch;
+  const std::size_t nv = c.mesh.n_vertices();
   split = Split::None;
   const int nfr = int(fe - fb);
   auto fail = [&](bool& flag, const std::string& why) {
@@ -54,12 +72,17 @@ RegionStatus evaluate(const Setup& c, const std::vector<int>& labels, int r, con
   for (const int* it = fb; it != fe; ++it)
     if (c.geo.area[*it] > 0 && !(OpenMesh::dot(c.geo.normal[*it], h) > cosmin)) ++off;
   if (off) fail(st.r1, "R1: " + std::to_string(off) + " face normals outside " + fmt(c.p.normal_tol_deg) + " deg of h");
+  if (quick && !st.r1) return st;
   std::vector<int> verts;
-  verts.reserve(3 * nfr);
-  for (const int* it = fb; it != fe; ++it)
-    for (int k = 0; k < 3; ++k) verts.push_back(c.adj.from[3 * std::size_t(*it) + k]);
-  std::sort(verts.begin(), verts.end());
-  verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+  verts.reserve(nfr + 2);
+  {
+    const unsigned mark = sc.next(nv);
+    for (const int* it = fb; it != fe; ++it)
+      for (int k = 0; k < 3; ++k) {
+        const int v = c.adj.from[3 * std::size_t(*it) + k];
+        if (sc.stamp[v] != mark) sc.stamp[v] = mark, verts.push_back(v);
+      }
+  }
   // plane through the mid-range of heights along h (the center of the region's box in a
   // frame with third axis h); tolerance relative to the axis-aligned bbox diagonal
   const Vec3 axis = std::abs(h[0]) < 0.6 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
@@ -75,8 +98,11 @@ RegionStatus evaluate(const Setup& c, const std::vector<int>& labels, int r, con
   }
   const double dmax = 0.5 * (hhi - hlo);
   const double diag = (hi - lo).norm();
-  if (dmax > c.p.plane_tol_rel * diag)
-    fail(st.r1, "R1: plane distance " + fmt(dmax / std::max(diag, 1e-300)) + " x bbox diagonal > " + fmt(c.p.plane_tol_rel));
+  if (dmax > std::max(c.p.plane_tol_rel * diag, c.p.plane_tol_edges * c.mean_edge))
+    fail(st.r1, "R1: plane distance " + fmt(dmax / std::max(diag, 1e-300)) + " x bbox diagonal = " +
+                    fmt(dmax / std::max(c.mean_edge, 1e-300)) + " mean edges > max(" + fmt(c.p.plane_tol_rel) +
+                    " x diagonal, " + fmt(c.p.plane_tol_edges) + " mean edges)");
+  if (quick && !st.r1) return st;
   // R2: Euler characteristic and boundary loops
   std::vector<BoundaryHalfedge> bh;
   int inner_cuts = 0;
@@ -84,20 +110,25 @@ RegionStatus evaluate(const Setup& c, const std::vector<int>& labels, int r, con
     for (int k = 0; k < 3; ++k) {
       const std::size_t i = 3 * std::size_t(*it) + k;
       const int g = c.adj.nbr[i];
-      if (g >= 0 && labels[g] == r) {
+      if (g >= 0 && lab(g) == r) {
         if (c.adj.cut[i]) ++inner_cuts;
         continue;
       }
-      bh.push_back({c.adj.from[i], c.adj.to[i], g < 0 ? -1 : labels[g], c.adj.cut[i] != 0});
+      bh.push_back({c.adj.from[i], c.adj.to[i], g < 0 ? -1 : lab(g), c.adj.cut[i] != 0});
     }
   }
   if (inner_cuts) fail(st.r2, "R2: " + std::to_string(inner_cuts / 2) + " constraint edges inside");
   const long long nb = (long long)bh.size();
   const long long chi = (long long)verts.size() - (3LL * nfr + nb) / 2 + nfr;
   if (chi != 1) fail(st.r2, "R2: Euler characteristic " + std::to_string(chi));
-  std::sort(bh.begin(), bh.end(), [](const auto& a, const auto& b) { return a.from < b.from; });
+  // outgoing boundary halfedge of each boundary vertex (two = the loop passes it twice)
+  const unsigned mark = sc.next(nv);
   bool pinched = false;
-  for (std::size_t i = 1; i < bh.size(); ++i) pinched |= bh[i].from == bh[i - 1].from;
+  for (std::size_t i = 0; i < bh.size(); ++i) {
+    const int v = bh[i].from;
+    if (sc.stamp[v] == mark) pinched = true;
+    sc.stamp[v] = mark, sc.slot[v] = int(i);
+  }
   if (pinched) fail(st.r2, "R2: boundary passes a vertex twice");
   std::vector<int> loop;  // indices into bh, in boundary order (region on the left)
   int loops = 0;
@@ -110,15 +141,15 @@ RegionStatus evaluate(const Setup& c, const std::vector<int>& labels, int r, con
       while (!used[i]) {
         used[i] = 1;
         if (loops == 1) loop.push_back(int(i));
-        auto it = std::lower_bound(bh.begin(), bh.end(), bh[i].to,
-                                   [](const BoundaryHalfedge& e, int v) { return e.from < v; });
-        if (it == bh.end() || it->from != bh[i].to) break;
-        i = std::size_t(it - bh.begin());
+        const int v = bh[i].to;
+        if (sc.stamp[v] != mark) break;
+        i = std::size_t(sc.slot[v]);
       }
     }
   }
   if (bh.empty()) fail(st.r2, "R2: no boundary (closed surface)");
   else if (loops > 1) fail(st.r2, "R2: " + std::to_string(loops) + " boundary loops");
+  if (quick && !st.r2) return st;
   // R3: corners, convexity, approximation
   int ncorners = 0;
   if (st.r2) {
@@ -134,7 +165,7 @@ RegionStatus evaluate(const Setup& c, const std::vector<int>& labels, int r, con
         int ns = 0;
         if (c.mesh.is_boundary(vh)) seen[ns++] = -1;
         for (auto f : c.mesh.vf_range(vh)) {
-          const int l = labels[f.idx()];
+          const int l = lab(f.idx());
           if (std::find(seen, seen + ns, l) == seen + ns) seen[ns++] = l;
           if (ns == 3) break;
         }
@@ -159,7 +190,14 @@ RegionStatus evaluate(const Setup& c, const std::vector<int>& labels, int r, con
       for (int k = 0; k < ncorners; ++k) {
         const Vec2 a = q[corner[k]] - q[corner[(k + ncorners - 1) % ncorners]];
         const Vec2 b = q[corner[(k + 1) % ncorners]] - q[corner[k]];
-        if (a[0] * b[1] - a[1] * b[0] < -sin_tol * a.norm() * b.norm()) ++reflex;
+        if (a[0] * b[1] - a[1] * b[0] < -sin_tol * a.norm() * b.norm()) {
+          // depth of the corner behind the chord joining its neighbours
+          const Vec2 P = q[corner[(k + ncorners - 1) % ncorners]], ch = q[corner[(k + 1) % ncorners]] - P;
+          const Vec2 x = q[corner[k]] - P;
+          const double lc = ch.norm();
+          const double depth = lc > 0 ? std::abs(ch[0] * x[1] - ch[1] * x[0]) / lc : x.norm();
+          if (depth > c.p.convex_tol_edges * c.mean_edge) ++reflex;
+        }
         const int i0 = corner[k], i1 = corner[(k + 1) % ncorners] + (k + 1 == ncorners ? n : 0);
         const Vec2 A = q[i0], d = q[i1 % n] - A;
         const double l2 = d.sqrnorm();
@@ -220,6 +258,33 @@ void split_region(const Setup& c, const int* fb, const int* fe, const Vec3& h, S
     lab.assign(n, 0);
   } else {
     online_kmeans(pts, w, {}, {}, seeds, lab, 30);
+  }
+  if (kind == Split::Normal && seeds.size() == 2) {
+    // a few stray normals (a fold in a scan) form a normal cluster too small to stand as a
+    // region (it would rejoin its sibling and the split would be undone): bisect in space
+    // instead, from the small cluster's centroid and the barycenter farthest from it, so the
+    // stray faces end up in ever smaller regions whose average normal follows them
+    int cnt[2] = {0, 0};
+    for (int i = 0; i < n; ++i) ++cnt[lab[i]];
+    const int small = cnt[0] <= cnt[1] ? 0 : 1;
+    if (cnt[small] < c.p.min_region_faces && n >= 2) {
+      Vec3 cs(0, 0, 0);
+      double ws = 0;
+      for (int i = 0; i < n; ++i)
+        if (lab[i] == small) cs += w[i] * c.geo.centroid[fb[i]], ws += w[i];
+      cs /= ws;
+      int far = 0;
+      double dfar = -1;
+      for (int i = 0; i < n; ++i) {
+        pts[i] = c.geo.centroid[fb[i]];
+        const double d = (pts[i] - cs).sqrnorm();
+        if (d > dfar) dfar = d, far = i;
+      }
+      seeds = {cs, pts[far]};
+      online_kmeans(pts, w, {}, {}, seeds, lab, 30);
+      for (int i = 0; i < n; ++i) sub[fb[i]] = lab[i];
+      return;
+    }
   }
   if (kind == Split::Normal && seeds.size() == 2) {
     // normal clusters can be scattered on noisy scans: if they fall apart into more than
@@ -306,12 +371,134 @@ std::vector<RegionStatus> check_all(const Setup& c, const std::vector<int>& labe
         k[r] = reuse_kind[r];
         continue;
       }
-      st[r] = evaluate(c, labels, r, lf.begin(r), lf.end(r), table[r].normal, k[r]);
+      st[r] = evaluate(c, [&](int f) { return labels[f]; }, r, lf.begin(r), lf.end(r), table[r].normal, k[r]);
     }
   });
   if (kinds) *kinds = std::move(k);
   if (table_out) *table_out = table;
   return st;
+}
+
+// Merge-back (a deviation from the report, docs/segmentation.md): two edge-adjacent regions
+// with the same parent are merged when their union passes R1-R3 and no region that passed
+// before (the merge removes corners of the regions touching the second one) fails after.
+// Candidates are taken smallest first (by the smaller region, then the union), in passes until
+// a pass merges nothing; the union checks are pre-screened in parallel against the labels at
+// the start of the pass and re-checked, with the neighbours, in order. Deterministic.
+// Returns the number of merges; `labels` are compacted, `n` updated.
+int merge_back(const Setup& c, std::vector<int>& labels, int& n, const std::vector<int>& parent_face, int max_passes) {
+  const int nf = c.adj.num_faces;
+  auto view = [&](int f) { return labels[f]; };
+  int merges = 0;
+  for (int pass = 0; pass < max_passes; ++pass) {
+    const LabelFaces lf = label_faces(labels, n);
+    std::vector<std::vector<int>> faces(n);
+    for (int r = 0; r < n; ++r) faces[r].assign(lf.begin(r), lf.end(r));
+    std::vector<RegionStatus> st(n);
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& rr) {
+      for (int r = rr.begin(); r < rr.end(); ++r) {
+        Vec3 h(0, 0, 0);
+        for (int f : faces[r]) h += c.geo.area[f] * c.geo.normal[f];
+        Split kk;
+        st[r] = evaluate(c, view, r, faces[r].data(), faces[r].data() + faces[r].size(),
+                         h.norm() > 0 ? h.normalized() : h, kk, true);
+      }
+    });
+    // candidate pairs: edge-adjacent, no constraint edge between them, same parent
+    std::vector<std::tuple<int, int, char>> adjp;
+    for (int f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const std::size_t i = 3 * std::size_t(f) + k;
+        const int g = c.adj.nbr[i];
+        if (g < 0 || labels[g] <= labels[f]) continue;
+        adjp.emplace_back(labels[f], labels[g], char(c.adj.cut[i]));
+      }
+    std::sort(adjp.begin(), adjp.end());
+    std::vector<std::pair<int, int>> cand;
+    for (std::size_t i = 0; i < adjp.size();) {
+      std::size_t j = i;
+      bool cut = false;
+      while (j < adjp.size() && std::get<0>(adjp[j]) == std::get<0>(adjp[i]) &&
+             std::get<1>(adjp[j]) == std::get<1>(adjp[i]))
+        cut |= std::get<2>(adjp[j++]) != 0;
+      const int a = std::get<0>(adjp[i]), b = std::get<1>(adjp[i]);
+      // a region still failing may merge into any neighbour: passing beats staying in the parent
+      if (!cut && (parent_face[faces[a].front()] == parent_face[faces[b].front()] || !st[a].ok() || !st[b].ok()))
+        cand.emplace_back(a, b);
+      i = j;
+    }
+    auto size_key = [&](const std::pair<int, int>& e) {
+      const int sa = int(faces[e.first].size()), sb = int(faces[e.second].size());
+      return std::make_tuple(std::min(sa, sb), sa + sb, e.first, e.second);
+    };
+    std::sort(cand.begin(), cand.end(), [&](const auto& x, const auto& y) { return size_key(x) < size_key(y); });
+    // parallel pre-screen of the unions
+    std::vector<char> pre(cand.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cand.size(), 4), [&](const tbb::blocked_range<std::size_t>& rr) {
+      std::vector<int> uni;
+      for (std::size_t i = rr.begin(); i < rr.end(); ++i) {
+        const auto [a, b] = cand[i];
+        uni.resize(faces[a].size() + faces[b].size());
+        std::merge(faces[a].begin(), faces[a].end(), faces[b].begin(), faces[b].end(), uni.begin());
+        Vec3 h(0, 0, 0);
+        for (int f : uni) h += c.geo.area[f] * c.geo.normal[f];
+        Split kk;
+        const auto uview = [&, a = a, b = b](int f) { const int l = labels[f]; return l == b ? a : l; };
+        pre[i] = evaluate(c, uview, a, uni.data(), uni.data() + uni.size(), h.norm() > 0 ? h.normalized() : h, kk, true).ok();
+      }
+    });
+    // sequential commits
+    std::vector<char> changed(n, 0);
+    std::vector<int> nb, uni;
+    int merged = 0;
+    for (std::size_t i = 0; i < cand.size(); ++i) {
+      if (!pre[i]) continue;
+      const auto [a, b] = cand[i];
+      if (changed[a] || changed[b]) continue;  // retried next pass with the new face sets
+      uni.resize(faces[a].size() + faces[b].size());
+      std::merge(faces[a].begin(), faces[a].end(), faces[b].begin(), faces[b].end(), uni.begin());
+      for (int f : faces[b]) labels[f] = a;
+      auto eval = [&](int r, const std::vector<int>& fs) {
+        Vec3 h(0, 0, 0);
+        for (int f : fs) h += c.geo.area[f] * c.geo.normal[f];
+        Split kk;
+        return evaluate(c, view, r, fs.data(), fs.data() + fs.size(), h.norm() > 0 ? h.normalized() : h, kk, true);
+      };
+      RegionStatus su = eval(a, uni);
+      bool ok = su.ok();
+      // every region touching a vertex of b may lose a corner
+      nb.clear();
+      if (ok) {
+        for (int f : faces[b])
+          for (int k = 0; k < 3; ++k)
+            for (auto g : c.mesh.vf_range(OMesh::VertexHandle(c.adj.from[3 * std::size_t(f) + k]))) {
+              const int l = labels[g.idx()];
+              if (l != a) nb.push_back(l);
+            }
+        std::sort(nb.begin(), nb.end());
+        nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+      }
+      std::vector<RegionStatus> snb;
+      for (std::size_t j = 0; ok && j < nb.size(); ++j) {
+        snb.push_back(eval(nb[j], faces[nb[j]]));
+        if (st[nb[j]].ok() && !snb.back().ok()) ok = false;
+      }
+      if (!ok) {
+        for (int f : faces[b]) labels[f] = b;
+        continue;
+      }
+      faces[a].swap(uni);
+      faces[b].clear();
+      st[a] = su;
+      for (std::size_t j = 0; j < nb.size(); ++j) st[nb[j]] = snb[j];
+      changed[a] = changed[b] = 1;
+      ++merged;
+    }
+    merges += merged;
+    if (!merged) break;
+    n = compact_labels(labels);
+  }
+  return merges;
 }
 
 }  // namespace
@@ -394,6 +581,12 @@ CleanupResult cleanup(const TriMesh& tm, const Partition& part, const Constraint
       if (failing == 0 || round >= p.max_rounds || stalled >= p.stall_rounds) break;
       prev_labels = labels;
       const LabelFaces lf = label_faces(labels, n);
+      // a small region with fewer than 3 corners (two neighbours around it, often a fold of a
+      // scan) cannot be split usefully: its neighbour is cut in two through it instead
+      std::vector<int> through;
+      for (int r = 0; r < n; ++r)
+        if (kinds[r] == Split::Spatial3 && lf.count(r) < 4 * p.min_region_faces) through.push_back(r);
+      for (int r : through) kinds[r] = Split::None;
       std::vector<int> sub(nf, 0);
       tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& rr) {
         for (int r = rr.begin(); r < rr.end(); ++r)
@@ -403,9 +596,52 @@ CleanupResult cleanup(const TriMesh& tm, const Partition& part, const Constraint
             split_region(c, lf.begin(r), lf.end(r), h.norm() > 0 ? h.normalized() : h, kinds[r], sub);
           }
       });
+      std::vector<char> cut_nb(n, 0);
+      for (int r : through) {
+        // the neighbour sharing the longest non-constraint boundary, not split this round
+        std::vector<std::pair<int, double>> shared;
+        for (const int* it = lf.begin(r); it != lf.end(r); ++it)
+          for (int k = 0; k < 3; ++k) {
+            const int g = adj.pass(*it, k);
+            if (g >= 0 && labels[g] != r) shared.emplace_back(labels[g], adj.length[3 * std::size_t(*it) + k]);
+          }
+        std::sort(shared.begin(), shared.end());
+        int best = -1;
+        double best_len = -1;
+        for (std::size_t i = 0; i < shared.size();) {
+          std::size_t j = i;
+          double len = 0;
+          while (j < shared.size() && shared[j].first == shared[i].first) len += shared[j++].second;
+          const int x = shared[i].first;
+          if (kinds[x] == Split::None && !cut_nb[x] && lf.count(x) >= 2 && len > best_len) best_len = len, best = x;
+          i = j;
+        }
+        if (best < 0) continue;
+        cut_nb[best] = 1;
+        // Voronoi cut of the neighbour by two seeds on either side of r: the bisector passes
+        // through r's centroid and the neighbour's centroid
+        Vec3 hn(0, 0, 0), cn(0, 0, 0), cr(0, 0, 0);
+        double an = 0, ar = 0;
+        Vec3 lo(1e300, 1e300, 1e300), hi(-1e300, -1e300, -1e300);
+        for (const int* it = lf.begin(best); it != lf.end(best); ++it) {
+          hn += geo.area[*it] * geo.normal[*it], cn += geo.area[*it] * geo.centroid[*it], an += geo.area[*it];
+          lo.minimize(geo.centroid[*it]), hi.maximize(geo.centroid[*it]);
+        }
+        for (const int* it = lf.begin(r); it != lf.end(r); ++it) cr += geo.area[*it] * geo.centroid[*it], ar += geo.area[*it];
+        cn = an > 0 ? cn / an : geo.centroid[*lf.begin(best)];
+        cr = ar > 0 ? cr / ar : geo.centroid[*lf.begin(r)];
+        Vec3 t = OpenMesh::cross(hn, cr - cn);
+        if (!(t.norm() > 0)) t = OpenMesh::cross(hn, std::abs(hn[0]) < 0.6 ? Vec3(1, 0, 0) : Vec3(0, 1, 0));
+        if (!(t.norm() > 0)) t = Vec3(1, 0, 0);
+        t.normalize();
+        const double d = std::max((hi - lo).norm(), 1e-300);
+        const Vec3 s0 = cr + d * t, s1 = cr - d * t;
+        for (const int* it = lf.begin(best); it != lf.end(best); ++it)
+          sub[*it] = (geo.centroid[*it] - s1).sqrnorm() < (geo.centroid[*it] - s0).sqrnorm() ? 1 : 0;
+      }
       std::vector<int> raw(nf);
       for (int f = 0; f < nf; ++f) raw[f] = 3 * labels[f] + sub[f];
-      // a failing single face cannot be split: it joins its longest-edge neighbour
+      // a failing single face that is not handled above joins its longest-edge neighbour
       for (int r = 0; r < n; ++r) {
         if (kinds[r] == Split::None || lf.count(r) != 1) continue;
         const int f = *lf.begin(r);
@@ -436,6 +672,10 @@ CleanupResult cleanup(const TriMesh& tm, const Partition& part, const Constraint
       n = merge_small_components(adj, comp, nc, p.min_region_faces, group, mergeable);
       labels = std::move(comp);
     }
+    if (p.merge_back && n > 1) {
+      res.merges = merge_back(c, labels, n, parent_face, 1000);
+      if (res.merges) st = check_all(c, labels, n, nullptr, nullptr);
+    }
     std::vector<int> parents(n, -1);
     std::vector<char> set(n, 0);
     for (int f = 0; f < nf; ++f)
@@ -455,6 +695,7 @@ Metrics CleanupResult::report() const {
   d["regions"] = partition.num_regions;
   d["rounds"] = rounds;
   d["failing"] = failing;
+  d["merges"] = merges;
   nlohmann::json table = nlohmann::json::array(), fails = nlohmann::json::array();
   for (int r = 0; r < partition.num_regions; ++r) {
     const auto& g = partition.regions[r];

@@ -3,20 +3,26 @@
 //! (R1) height field: with h the area-weighted average normal, every face normal n has
 //!      n . h > cos(normal_tol_deg), and half the region's height range along h (the largest
 //!      distance of its vertices to the plane perpendicular to h through the middle of that
-//!      range) is at most plane_tol_rel x the diagonal of its axis-aligned bounding box;
+//!      range) is at most max(plane_tol_rel x the diagonal of its axis-aligned bounding box,
+//!      plane_tol_edges x the mesh's mean edge length);
 //! (R2) disk: edge-connected, Euler characteristic 1, one boundary loop that passes no vertex
 //!      twice, no constraint edge inside;
 //! (R3) the coarse polygon through the region's corners (docs/segmentation.md) has at least
 //!      3 corners, is convex in the plane perpendicular to h (interior angles at most
-//!      180 + convex_tol_deg degrees) and every boundary vertex lies within
-//!      boundary_c x (mean edge length) of it.
+//!      180 + convex_tol_deg degrees, unless the corner lies within convex_tol_edges x mean
+//!      edge length of the chord joining its two neighbouring corners) and every boundary
+//!      vertex lies within boundary_c x (mean edge length) of it.
 //! A region failing R1 is split by normal 2-means (in space from the two normal clusters'
-//! centroids when those fall apart into more than two pieces), one failing R2 or R3 by spatial 2-means
-//! (3-means when it has fewer than 3 corners); a failing single face joins the neighbour
-//! it shares its longest edge with; pieces below `min_region_faces` join a
-//! sibling; rounds repeat until all pass, `max_rounds`, or the rounds cycle (same number of
-//! failing regions and of regions as one or two rounds before, `stall_rounds` times). Regions still failing are reported
-//! by id and reason, never passed silently.
+//! centroids when those fall apart into more than two pieces; bisected in space from a
+//! normal cluster smaller than `min_region_faces`), one failing R2 or R3 by spatial 2-means
+//! (3-means when it has fewer than 3 corners; a small region with fewer than 3 corners has
+//! its neighbour cut in two through it instead); a failing single face joins the neighbour
+//! it shares its longest edge with; pieces below `min_region_faces` join a sibling; rounds
+//! repeat until all pass, `max_rounds`, or the rounds cycle (same number of failing regions
+//! and of regions as one or two rounds before, `stall_rounds` times). Then (`merge_back`)
+//! neighbours with the same parent are merged, smallest first, wherever the union passes and
+//! no passing region fails afterwards. Regions still failing are reported by id and reason,
+//! never passed silently.
 //! \throw InvalidInput when the partition does not fit the mesh.
 #include <string>
 #include <vector>
@@ -31,8 +37,11 @@ struct CleanupParams {
   double plane_tol_rel = 0.05;  // R1 plane distance / region bbox diagonal, (0, 1]
   double boundary_c = 4.0;      // R3 boundary-to-polygon distance / mean edge length, > 0
   double convex_tol_deg = 20;   // R3 allowed excess of an interior angle over 180 deg, [0, 90]
+  double plane_tol_edges = 0.5; // R1 plane distance always allowed, x mean edge length (scan noise), >= 0
+  double convex_tol_edges = 1.0;// R3 a reflex corner within this x mean edge of its neighbours' chord is ignored, >= 0
   int max_rounds = 40;          // split rounds, [0, 1000]
   int stall_rounds = 4;         // stop after this many rounds repeating the last or the one before, [1, 1000]
+  bool merge_back = true;       // after the splits, merge neighbours whose union passes (docs/segmentation.md)
   int min_region_faces = 4;     // pieces of a split below this many faces join a sibling, [1, 1e6]
   int threads = 0;              // 0 = all cores; does not change results
 };
@@ -49,6 +58,7 @@ struct CleanupResult {
   std::vector<RegionStatus> status;  //!< per region of `partition`
   int rounds = 0;
   int failing = 0;
+  int merges = 0;  //!< regions merged back after the splits
   Metrics report() const;  //!< region table with R1/R2/R3 status and the failures
 };
 

@@ -140,6 +140,9 @@ NodeSpec cleanup_spec() {
               ParamSpec::real("plane_tol_rel", d.plane_tol_rel, 1e-6, 1, "R1 plane distance / region bbox diagonal"),
               ParamSpec::real("boundary_c", d.boundary_c, 1e-6, 1e6, "R3 boundary distance to its polygon / mean edge length"),
               ParamSpec::real("convex_tol_deg", d.convex_tol_deg, 0, 90, "deg; R3 allowed excess over 180 of an interior angle"),
+              ParamSpec::real("plane_tol_edges", d.plane_tol_edges, 0, 1e6, "R1 plane distance always allowed / mean edge length (scan noise)"),
+              ParamSpec::real("convex_tol_edges", d.convex_tol_edges, 0, 1e6, "R3 reflex corners within this x mean edge of their neighbours' chord are staircase"),
+              ParamSpec::boolean("merge_back", d.merge_back, "merge neighbours (same parent) whose union passes R1-R3"),
               ParamSpec::integer("max_rounds", d.max_rounds, 0, 1000, "split rounds"),
               ParamSpec::integer("stall_rounds", d.stall_rounds, 1, 1000, "stop after this many cycling rounds"),
               ParamSpec::integer("min_region_faces", d.min_region_faces, 1, 1e6, "faces; smaller split pieces rejoin a sibling"),
@@ -150,6 +153,9 @@ NodeSpec cleanup_spec() {
     p.plane_tol_rel = ps.get_real("plane_tol_rel");
     p.boundary_c = ps.get_real("boundary_c");
     p.convex_tol_deg = ps.get_real("convex_tol_deg");
+    p.plane_tol_edges = ps.get_real("plane_tol_edges");
+    p.convex_tol_edges = ps.get_real("convex_tol_edges");
+    p.merge_back = ps.get_bool("merge_back");
     p.max_rounds = int(ps.get_int("max_rounds"));
     p.stall_rounds = int(ps.get_int("stall_rounds"));
     p.min_region_faces = int(ps.get_int("min_region_faces"));

@@ -27,8 +27,11 @@ RegionRules rules_of(const CleanupParams& c) {
   r.plane_tol_rel = c.plane_tol_rel;
   r.boundary_c = c.boundary_c;
   r.convex_tol_deg = c.convex_tol_deg;
+  r.plane_tol_edges = c.plane_tol_edges;
+  r.convex_tol_edges = c.convex_tol_edges;
   return r;
 }
+std::string rep_dump(const CleanupResult& r) { return r.report().data["failures"].dump(); }
 std::set<int> flagged(const std::vector<std::string>& fails) {
   std::set<int> s;
   for (const auto& f : fails) s.insert(std::stoi(f.substr(7)));  // "region N..."
@@ -43,11 +46,19 @@ TEST(Cleanup, FlatQuadrantsPassUnchanged) {
     const Vec3 c = m.mesh.calc_face_centroid(OMesh::FaceHandle(f));
     lab[f] = (c[0] > 4) + 2 * (c[1] > 4);
   }
-  CleanupResult r = cleanup(m, uniform(m, lab), nullptr);
+  CleanupParams no_merge;
+  no_merge.merge_back = false;
+  CleanupResult r = cleanup(m, uniform(m, lab), nullptr, no_merge);
   EXPECT_EQ(r.partition.num_regions, 4);
   EXPECT_EQ(r.failing, 0);
   EXPECT_EQ(r.rounds, 0);
   EXPECT_EQ(r.partition.labels, lab);
+  // merge-back joins two quadrants (the union is a passing rectangle); the whole square would
+  // have no corners, so at least two regions stay
+  CleanupResult merged = cleanup(m, uniform(m, lab), nullptr);
+  EXPECT_EQ(merged.failing, 0);
+  EXPECT_GE(merged.partition.num_regions, 2);
+  EXPECT_LT(merged.partition.num_regions, 4);
 }
 
 TEST(Cleanup, AnnulusAndSinglePolygonRegionsAreSplit) {
@@ -91,10 +102,56 @@ TEST(Cleanup, BunnySmallNeverPassesSilently) {
     for (int i : flagged(v)) test_side.insert(i);
   for (int i : test_side) EXPECT_TRUE(reported.count(i)) << "region " << i << " fails the test-side check but cleanup passed it";
   EXPECT_EQ(int(reported.size()), r.failing);
-  EXPECT_LT(r.failing, q.num_regions / 20) << "more than 5% still failing";
+  EXPECT_EQ(r.failing, 0) << rep_dump(r);
   const auto rep = r.report().data;
   EXPECT_EQ(rep["failures"].size(), std::size_t(r.failing));
   EXPECT_EQ(rep["table"].size(), std::size_t(q.num_regions));
+}
+
+TEST(Cleanup, MergeBackJoinsOverSplitRegions) {
+  // a flat 12 x 12 grid cut into 36 blocks of 2 x 2 squares: every block passes, unions do too
+  TriMesh m = grid_for_test(12);
+  std::vector<int> lab(m.num_faces());
+  for (int f = 0; f < int(m.num_faces()); ++f) {
+    const Vec3 c = m.mesh.calc_face_centroid(OMesh::FaceHandle(f));
+    lab[f] = int(c[0] / 2) + 6 * int(c[1] / 2);
+  }
+  CleanupParams off;
+  off.merge_back = false;
+  CleanupResult kept = cleanup(m, uniform(m, lab), nullptr, off);
+  EXPECT_EQ(kept.partition.num_regions, 36);
+  EXPECT_EQ(kept.merges, 0);
+  CleanupResult r = cleanup(m, uniform(m, lab), nullptr);
+  EXPECT_EQ(r.failing, 0) << rep_dump(r);
+  EXPECT_GT(r.merges, 0);
+  EXPECT_LT(r.partition.num_regions, 36);
+  EXPECT_EQ(r.partition.num_regions + r.merges, 36);
+  const RegionRules rr = rules_of({});
+  EXPECT_TRUE(check_R1(m, r.partition, rr).empty());
+  EXPECT_TRUE(check_R2(m, r.partition).empty());
+  EXPECT_TRUE(check_R3(m, r.partition, nullptr, rr).empty());
+  EXPECT_TRUE(check_connected(m, r.partition, nullptr).empty());
+  // different parents are never merged while they pass
+  Partition two = uniform(m, lab);
+  for (int l = 0; l < two.num_regions; ++l) two.regions[l].parent = l;
+  EXPECT_EQ(cleanup(m, two, nullptr).partition.num_regions, 36);
+}
+
+TEST(Cleanup, PlaneToleranceInMeanEdgesMatchesTheChecker) {
+  // a 4 x 4 grid whose middle vertex is raised by 0.8: half the height range (0.4) is above
+  // 5 % of the box diagonal but below half a mean edge length
+  TriMesh m = grid_for_test(4);
+  m.mesh.set_point(OMesh::VertexHandle(2 * 5 + 2), Vec3(2, 2, 0.8));
+  m.mesh.update_face_normals();
+  const Partition one = uniform(m, std::vector<int>(m.num_faces(), 0));
+  for (double edges : {0.0, 0.5}) {
+    CleanupParams p;
+    p.plane_tol_edges = edges;
+    const bool node = check_regions(m, one, nullptr, p)[0].r1;
+    const bool test_side = check_R1(m, one, rules_of(p)).empty();
+    EXPECT_EQ(node, edges > 0) << edges;
+    EXPECT_EQ(test_side, node) << edges;
+  }
 }
 
 TEST(Cleanup, RejectsBadParameters) {

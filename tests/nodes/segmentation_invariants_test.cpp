@@ -57,6 +57,8 @@ TEST_P(Segmentation, InvariantsHold) {
   rr.plane_tol_rel = cp.plane_tol_rel;
   rr.boundary_c = cp.boundary_c;
   rr.convex_tol_deg = cp.convex_tol_deg;
+  rr.plane_tol_edges = cp.plane_tol_edges;
+  rr.convex_tol_edges = cp.convex_tol_edges;
   const auto f1 = check_R1(m, q, rr), f2 = check_R2(m, q), f3 = check_R3(m, q, c, rr);
   std::set<int> test_side;
   for (const auto* v : {&f1, &f2, &f3})
@@ -67,9 +69,14 @@ TEST_P(Segmentation, InvariantsHold) {
               "(test-side R1 %zu R2 %zu R3 %zu)\n",
               cs.file, m.num_faces(), features.edges.size(), pn.num_regions, g.seeds.size(), ps.num_regions,
               q.num_regions, r.rounds, r.failing, f1.size(), f2.size(), f3.size());
-  // regions still failing are reported, and they are few
-  EXPECT_LE(r.failing, std::max(3, q.num_regions / 20));
-  EXPECT_LE(f2.size(), 3u);
+  // issue 3: after cleanup every region passes R1, R2 and R3, by cleanup's account and by the
+  // test-side checkers
+  EXPECT_EQ(r.failing, 0) << cs.file << ": " << r.report().data["failures"].dump();
+  EXPECT_TRUE(f1.empty()) << cs.file << ": " << f1.size() << " R1 failures, first: " << f1.front();
+  EXPECT_TRUE(f2.empty()) << cs.file << ": " << f2.size() << " R2 failures, first: " << f2.front();
+  EXPECT_TRUE(f3.empty()) << cs.file << ": " << f3.size() << " R3 failures, first: " << f3.front();
+  // hundreds of coarse faces, not thousands (the report's Table 1: bunny 155)
+  EXPECT_LE(q.num_regions, 3 * ps.num_regions) << cs.file;
 }
 
 INSTANTIATE_TEST_SUITE_P(RealMeshes, Segmentation,
