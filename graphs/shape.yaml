@@ -2,8 +2,8 @@ description: >
   Shape restoration (report section 3.4): normal-CVT, sample regions, spatial-CVT, cleanup,
   extract the coarse mesh M_B, quadrangulate into M_H0, resample into a Catmull-Clark
   multiresolution surface with L = 4 levels, and measure it against the scan (Table 1).
-  The cleanup tolerances here are looser than the node defaults (the report's 5 % plane
-  rule): on real scans the strict rule multiplies the coarse faces (see docs/segmentation.md).
+  Cleanup runs with the node defaults (the report's 5 % plane rule, with the scan-noise floors
+  and the merge-back of docs/segmentation.md).
 inputs:
   mesh: ../data/bunny_closed.obj
 nodes:
@@ -13,10 +13,7 @@ nodes:
   pn:       {type: normal-cvt, in: {mesh: load.mesh, normals: normals.normals, constraints: features.constraints}}
   samples:  {type: sample-regions, in: {mesh: load.mesh, partition: pn.partition, constraints: features.constraints}}
   ps:       {type: spatial-cvt, in: {mesh: load.mesh, generators: samples.generators, partition: pn.partition, constraints: features.constraints}}
-  clean:
-    type: cleanup
-    in: {mesh: load.mesh, partition: ps.partition, constraints: features.constraints}
-    params: {plane_tol_rel: 0.08, convex_tol_deg: 45}
+  clean:    {type: cleanup, in: {mesh: load.mesh, partition: ps.partition, constraints: features.constraints}}
   coarse:   {type: extract, in: {mesh: load.mesh, partition: clean.partition, constraints: features.constraints}}
   quads:    {type: quadrangulate, in: {coarse: coarse.coarse}}
   surface:  {type: resample, in: {mesh: load.mesh, partition: clean.partition, coarse: coarse.coarse, quads: quads.quads}, params: {levels: 4}}

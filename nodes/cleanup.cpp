@@ -384,26 +384,35 @@ std::vector<RegionStatus> check_all(const Setup& c, const std::vector<int>& labe
 // before (the merge removes corners of the regions touching the second one) fails after.
 // Candidates are taken smallest first (by the smaller region, then the union), in passes until
 // a pass merges nothing; the union checks are pre-screened in parallel against the labels at
-// the start of the pass and re-checked, with the neighbours, in order. Deterministic.
-// Returns the number of merges; `labels` are compacted, `n` updated.
+// the start of the pass and re-checked, with the neighbours, in order. A union that failed the
+// pre-screen is only checked again once a region touching it changed (its check reads only the
+// labels around its own vertices). Deterministic. Returns the number of merges; `labels` are
+// compacted, `n` updated.
 int merge_back(const Setup& c, std::vector<int>& labels, int& n, const std::vector<int>& parent_face, int max_passes) {
   const int nf = c.adj.num_faces;
   auto view = [&](int f) { return labels[f]; };
+  auto normal_of = [&](const std::vector<int>& fs) {
+    Vec3 h(0, 0, 0);
+    for (int f : fs) h += c.geo.area[f] * c.geo.normal[f];
+    return h.norm() > 0 ? h.normalized() : h;
+  };
+  // region ids stay fixed during the passes (the union keeps the smaller id, a < b)
+  std::vector<std::vector<int>> faces(n);
+  {
+    const LabelFaces lf = label_faces(labels, n);
+    for (int r = 0; r < n; ++r) faces[r].assign(lf.begin(r), lf.end(r));
+  }
+  std::vector<char> ok(n, 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& rr) {
+    for (int r = rr.begin(); r < rr.end(); ++r) {
+      Split kk;
+      ok[r] = evaluate(c, view, r, faces[r].data(), faces[r].data() + faces[r].size(), normal_of(faces[r]), kk, true).ok();
+    }
+  });
+  std::vector<char> dirty(n, 1);  // regions whose surroundings changed since the last pre-screen
+  std::vector<std::pair<int, int>> known_bad;  // unions that failed the pre-screen, sorted
   int merges = 0;
   for (int pass = 0; pass < max_passes; ++pass) {
-    const LabelFaces lf = label_faces(labels, n);
-    std::vector<std::vector<int>> faces(n);
-    for (int r = 0; r < n; ++r) faces[r].assign(lf.begin(r), lf.end(r));
-    std::vector<RegionStatus> st(n);
-    tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& rr) {
-      for (int r = rr.begin(); r < rr.end(); ++r) {
-        Vec3 h(0, 0, 0);
-        for (int f : faces[r]) h += c.geo.area[f] * c.geo.normal[f];
-        Split kk;
-        st[r] = evaluate(c, view, r, faces[r].data(), faces[r].data() + faces[r].size(),
-                         h.norm() > 0 ? h.normalized() : h, kk, true);
-      }
-    });
     // candidate pairs: edge-adjacent, no constraint edge between them, same parent
     std::vector<std::tuple<int, int, char>> adjp;
     for (int f = 0; f < nf; ++f)
@@ -423,10 +432,14 @@ int merge_back(const Setup& c, std::vector<int>& labels, int& n, const std::vect
         cut |= std::get<2>(adjp[j++]) != 0;
       const int a = std::get<0>(adjp[i]), b = std::get<1>(adjp[i]);
       // a region still failing may merge into any neighbour: passing beats staying in the parent
-      if (!cut && (parent_face[faces[a].front()] == parent_face[faces[b].front()] || !st[a].ok() || !st[b].ok()))
+      if (!cut && (parent_face[faces[a].front()] == parent_face[faces[b].front()] || !ok[a] || !ok[b]))
         cand.emplace_back(a, b);
       i = j;
     }
+    // unions known to fail, with nothing changed around them, are not checked again
+    std::erase_if(cand, [&](const auto& e) {
+      return !dirty[e.first] && !dirty[e.second] && std::binary_search(known_bad.begin(), known_bad.end(), e);
+    });
     auto size_key = [&](const std::pair<int, int>& e) {
       const int sa = int(faces[e.first].size()), sb = int(faces[e.second].size());
       return std::make_tuple(std::min(sa, sb), sa + sb, e.first, e.second);
@@ -440,13 +453,20 @@ int merge_back(const Setup& c, std::vector<int>& labels, int& n, const std::vect
         const auto [a, b] = cand[i];
         uni.resize(faces[a].size() + faces[b].size());
         std::merge(faces[a].begin(), faces[a].end(), faces[b].begin(), faces[b].end(), uni.begin());
-        Vec3 h(0, 0, 0);
-        for (int f : uni) h += c.geo.area[f] * c.geo.normal[f];
         Split kk;
         const auto uview = [&, a = a, b = b](int f) { const int l = labels[f]; return l == b ? a : l; };
-        pre[i] = evaluate(c, uview, a, uni.data(), uni.data() + uni.size(), h.norm() > 0 ? h.normalized() : h, kk, true).ok();
+        pre[i] = evaluate(c, uview, a, uni.data(), uni.data() + uni.size(), normal_of(uni), kk, true).ok();
       }
     });
+    std::vector<std::pair<int, int>> bad;
+    for (std::size_t i = 0; i < cand.size(); ++i)
+      if (!pre[i]) bad.push_back(cand[i]);
+    for (const auto& e : known_bad)
+      if (!dirty[e.first] && !dirty[e.second]) bad.push_back(e);
+    std::sort(bad.begin(), bad.end());
+    bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
+    known_bad.swap(bad);
+    std::fill(dirty.begin(), dirty.end(), 0);
     // sequential commits
     std::vector<char> changed(n, 0);
     std::vector<int> nb, uni;
@@ -459,45 +479,42 @@ int merge_back(const Setup& c, std::vector<int>& labels, int& n, const std::vect
       std::merge(faces[a].begin(), faces[a].end(), faces[b].begin(), faces[b].end(), uni.begin());
       for (int f : faces[b]) labels[f] = a;
       auto eval = [&](int r, const std::vector<int>& fs) {
-        Vec3 h(0, 0, 0);
-        for (int f : fs) h += c.geo.area[f] * c.geo.normal[f];
         Split kk;
-        return evaluate(c, view, r, fs.data(), fs.data() + fs.size(), h.norm() > 0 ? h.normalized() : h, kk, true);
+        return evaluate(c, view, r, fs.data(), fs.data() + fs.size(), normal_of(fs), kk, true).ok();
       };
-      RegionStatus su = eval(a, uni);
-      bool ok = su.ok();
+      bool good = eval(a, uni);
       // every region touching a vertex of b may lose a corner
       nb.clear();
-      if (ok) {
-        for (int f : faces[b])
-          for (int k = 0; k < 3; ++k)
-            for (auto g : c.mesh.vf_range(OMesh::VertexHandle(c.adj.from[3 * std::size_t(f) + k]))) {
-              const int l = labels[g.idx()];
-              if (l != a) nb.push_back(l);
-            }
-        std::sort(nb.begin(), nb.end());
-        nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+      for (int f : faces[b])
+        for (int k = 0; k < 3; ++k)
+          for (auto g : c.mesh.vf_range(OMesh::VertexHandle(c.adj.from[3 * std::size_t(f) + k]))) {
+            const int l = labels[g.idx()];
+            if (l != a) nb.push_back(l);
+          }
+      std::sort(nb.begin(), nb.end());
+      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+      std::vector<char> onb;
+      for (std::size_t j = 0; good && j < nb.size(); ++j) {
+        onb.push_back(eval(nb[j], faces[nb[j]]));
+        if (ok[nb[j]] && !onb.back()) good = false;
       }
-      std::vector<RegionStatus> snb;
-      for (std::size_t j = 0; ok && j < nb.size(); ++j) {
-        snb.push_back(eval(nb[j], faces[nb[j]]));
-        if (st[nb[j]].ok() && !snb.back().ok()) ok = false;
-      }
-      if (!ok) {
+      if (!good) {
         for (int f : faces[b]) labels[f] = b;
         continue;
       }
       faces[a].swap(uni);
       faces[b].clear();
-      st[a] = su;
-      for (std::size_t j = 0; j < nb.size(); ++j) st[nb[j]] = snb[j];
+      ok[a] = 1;
+      ok[b] = 0;
+      dirty[a] = 1;
+      for (std::size_t j = 0; j < nb.size(); ++j) ok[nb[j]] = onb[j], dirty[nb[j]] = 1;
       changed[a] = changed[b] = 1;
       ++merged;
     }
     merges += merged;
     if (!merged) break;
-    n = compact_labels(labels);
   }
+  n = compact_labels(labels);
   return merges;
 }
 
