@@ -380,7 +380,7 @@ std::vector<RegionStatus> check_all(const Setup& c, const std::vector<int>& labe
 }
 
 // Merge-back (a deviation from the report, docs/segmentation.md): two edge-adjacent regions
-// with the same parent are merged when their union passes R1-R3 and no region that passed
+// with the same parent (any two with `across_parents`) are merged when their union passes R1-R3 and no region that passed
 // before (the merge removes corners of the regions touching the second one) fails after.
 // Candidates are taken smallest first (by the smaller region, then the union), in passes until
 // a pass merges nothing; the union checks are pre-screened in parallel against the labels at
@@ -388,7 +388,8 @@ std::vector<RegionStatus> check_all(const Setup& c, const std::vector<int>& labe
 // pre-screen is only checked again once a region touching it changed (its check reads only the
 // labels around its own vertices). Deterministic. Returns the number of merges; `labels` are
 // compacted, `n` updated.
-int merge_back(const Setup& c, std::vector<int>& labels, int& n, const std::vector<int>& parent_face, int max_passes) {
+int merge_back(const Setup& c, std::vector<int>& labels, int& n, const std::vector<int>& parent_face, int max_passes,
+               bool across_parents) {
   const int nf = c.adj.num_faces;
   auto view = [&](int f) { return labels[f]; };
   auto normal_of = [&](const std::vector<int>& fs) {
@@ -432,7 +433,7 @@ int merge_back(const Setup& c, std::vector<int>& labels, int& n, const std::vect
         cut |= std::get<2>(adjp[j++]) != 0;
       const int a = std::get<0>(adjp[i]), b = std::get<1>(adjp[i]);
       // a region still failing may merge into any neighbour: passing beats staying in the parent
-      if (!cut && (parent_face[faces[a].front()] == parent_face[faces[b].front()] || !ok[a] || !ok[b]))
+      if (!cut && (across_parents || parent_face[faces[a].front()] == parent_face[faces[b].front()] || !ok[a] || !ok[b]))
         cand.emplace_back(a, b);
       i = j;
     }
@@ -690,7 +691,7 @@ CleanupResult cleanup(const TriMesh& tm, const Partition& part, const Constraint
       labels = std::move(comp);
     }
     if (p.merge_back && n > 1) {
-      res.merges = merge_back(c, labels, n, parent_face, 1000);
+      res.merges = merge_back(c, labels, n, parent_face, 1000, p.merge_across_parents);
       if (res.merges) st = check_all(c, labels, n, nullptr, nullptr);
     }
     std::vector<int> parents(n, -1);

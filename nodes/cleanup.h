@@ -20,9 +20,9 @@
 //! it shares its longest edge with; pieces below `min_region_faces` join a sibling; rounds
 //! repeat until all pass, `max_rounds`, or the rounds cycle (same number of failing regions
 //! and of regions as one or two rounds before, `stall_rounds` times). Then (`merge_back`)
-//! neighbours with the same parent are merged, smallest first, wherever the union passes and
-//! no passing region fails afterwards. Regions still failing are reported by id and reason,
-//! never passed silently.
+//! neighbours with the same parent (any two with `merge_across_parents`) are merged,
+//! smallest first, wherever the union passes and no passing region fails afterwards. Regions
+//! still failing are reported by id and reason, never passed silently.
 //! \throw InvalidInput when the partition does not fit the mesh.
 #include <string>
 #include <vector>
@@ -42,6 +42,7 @@ struct CleanupParams {
   int max_rounds = 40;          // split rounds, [0, 1000]
   int stall_rounds = 4;         // stop after this many rounds repeating the last or the one before, [1, 1000]
   bool merge_back = true;       // after the splits, merge neighbours whose union passes (docs/segmentation.md)
+  bool merge_across_parents = false;  // merge-back may also join regions of different parents (P_N regions)
   int min_region_faces = 4;     // pieces of a split below this many faces join a sibling, [1, 1e6]
   int threads = 0;              // 0 = all cores; does not change results
 };

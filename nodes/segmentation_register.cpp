@@ -143,6 +143,7 @@ NodeSpec cleanup_spec() {
               ParamSpec::real("plane_tol_edges", d.plane_tol_edges, 0, 1e6, "R1 plane distance always allowed / mean edge length (scan noise)"),
               ParamSpec::real("convex_tol_edges", d.convex_tol_edges, 0, 1e6, "R3 reflex corners within this x mean edge of their neighbours' chord are staircase"),
               ParamSpec::boolean("merge_back", d.merge_back, "merge neighbours (same parent) whose union passes R1-R3"),
+              ParamSpec::boolean("merge_across_parents", d.merge_across_parents, "merge-back may join regions of different P_N regions"),
               ParamSpec::integer("max_rounds", d.max_rounds, 0, 1000, "split rounds"),
               ParamSpec::integer("stall_rounds", d.stall_rounds, 1, 1000, "stop after this many cycling rounds"),
               ParamSpec::integer("min_region_faces", d.min_region_faces, 1, 1e6, "faces; smaller split pieces rejoin a sibling"),
@@ -156,6 +157,7 @@ NodeSpec cleanup_spec() {
     p.plane_tol_edges = ps.get_real("plane_tol_edges");
     p.convex_tol_edges = ps.get_real("convex_tol_edges");
     p.merge_back = ps.get_bool("merge_back");
+    p.merge_across_parents = ps.get_bool("merge_across_parents");
     p.max_rounds = int(ps.get_int("max_rounds"));
     p.stall_rounds = int(ps.get_int("stall_rounds"));
     p.min_region_faces = int(ps.get_int("min_region_faces"));

@@ -135,6 +135,11 @@ TEST(Cleanup, MergeBackJoinsOverSplitRegions) {
   Partition two = uniform(m, lab);
   for (int l = 0; l < two.num_regions; ++l) two.regions[l].parent = l;
   EXPECT_EQ(cleanup(m, two, nullptr).partition.num_regions, 36);
+  CleanupParams across;
+  across.merge_across_parents = true;
+  const CleanupResult x = cleanup(m, two, nullptr, across);
+  EXPECT_LT(x.partition.num_regions, 36);
+  EXPECT_EQ(x.failing, 0);
 }
 
 TEST(Cleanup, PlaneToleranceInMeanEdgesMatchesTheChecker) {
