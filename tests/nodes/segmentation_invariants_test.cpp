@@ -77,6 +77,12 @@ TEST_P(Segmentation, InvariantsHold) {
   EXPECT_TRUE(f3.empty()) << cs.file << ": " << f3.size() << " R3 failures, first: " << f3.front();
   // hundreds of coarse faces, not thousands (the report's Table 1: bunny 155)
   EXPECT_LE(q.num_regions, 3 * ps.num_regions) << cs.file;
+  // the splits and the merge-back give the same partition with 1 and 2 threads
+  CleanupParams one = cp, two = cp;
+  one.threads = 1;
+  two.threads = 2;
+  EXPECT_EQ(cleanup(m, ps, c, one).partition.labels, q.labels) << cs.file;
+  EXPECT_EQ(cleanup(m, ps, c, two).partition.labels, q.labels) << cs.file;
 }
 
 INSTANTIATE_TEST_SUITE_P(RealMeshes, Segmentation,
