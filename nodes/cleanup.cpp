@@ -352,6 +352,8 @@ void validate(const TriMesh& tm, const Partition& part, const CleanupParams& p) 
                          " outside [0, " + std::to_string(part.num_regions) + ")");
   if (!(p.normal_tol_deg > 0) || !(p.plane_tol_rel > 0) || !(p.boundary_c > 0))
     throw InvalidInput("cleanup: normal_tol_deg, plane_tol_rel and boundary_c must be > 0");
+  if (!(p.plane_tol_edges >= 0) || !(p.convex_tol_edges >= 0))
+    throw InvalidInput("cleanup: plane_tol_edges and convex_tol_edges must be >= 0 (0 = the report's rule)");
 }
 
 // `reuse` (may be empty): per region, its status and split kind from the previous round when

@@ -170,6 +170,14 @@ TEST(Cleanup, RejectsBadParameters) {
   } catch (const InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("must be > 0"), std::string::npos) << e.what();
   }
+  CleanupParams neg;
+  neg.convex_tol_edges = -1;
+  try {
+    cleanup(m, p, nullptr, neg);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("convex_tol_edges"), std::string::npos) << e.what();
+  }
   p.labels[0] = 5;
   EXPECT_THROW(cleanup(m, p, nullptr), InvalidInput);
 }
