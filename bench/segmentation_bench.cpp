@@ -2,15 +2,21 @@
 // ~1M-face mesh made by two Loop subdivision steps of it (OpenMesh LoopT), 2 cores.
 //   ./build/segmentation_bench                       # all
 //   ./build/segmentation_bench --benchmark_filter=Million   # peak RSS of the 1M run alone
+//   ./build/segmentation_bench --cleanup-variants    # cleanup's regions / failing per mesh and
+//                                                    # parameter variant (docs/segmentation.md)
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
+#include <chrono>
+#include <cstdio>
+#include <cstring>
 #include <memory>
 
 #include "nodes/cleanup.h"
+#include "nodes/detect_features.h"
 #include "nodes/normal_cvt.h"
 #include "nodes/partition_util.h"
 #include "nodes/sample_regions.h"
@@ -149,4 +155,57 @@ MILLION(Cleanup);
 MILLION(SegmentationPS);
 MILLION(SegmentationAll);
 
-BENCHMARK_MAIN();
+namespace {
+
+// the five acceptance meshes of issue 3 through the whole segmentation, then cleanup with each
+// parameter variant of docs/segmentation.md; regions / failing (cleanup's own count), rounds,
+// merges, cleanup wall time
+int cleanup_variants() {
+  struct Variant {
+    const char* name;
+    CleanupParams p;
+  };
+  std::vector<Variant> vs;
+  auto add = [&](const char* name, auto&& edit) {
+    CleanupParams p;
+    edit(p);
+    vs.push_back({name, p});
+  };
+  add("defaults", [](CleanupParams&) {});
+  add("merge_back: false", [](CleanupParams& p) { p.merge_back = false; });
+  add("plane_tol_edges: 0", [](CleanupParams& p) { p.plane_tol_edges = 0; });
+  add("convex_tol_edges: 0", [](CleanupParams& p) { p.convex_tol_edges = 0; });
+  add("both floors 0", [](CleanupParams& p) { p.plane_tol_edges = p.convex_tol_edges = 0; });
+  add("both floors 1", [](CleanupParams& p) { p.plane_tol_edges = p.convex_tol_edges = 1; });
+  add("merge_across_parents: true", [](CleanupParams& p) { p.merge_across_parents = true; });
+  std::printf("| mesh | faces | P_S | variant | regions | failing | rounds | merges | cleanup s |\n|---|---:|---:|---|---:|---:|---:|---:|---:|\n");
+  for (const char* file : {"bunny_closed.obj", "bun_zipper.ply", "fandisk.obj", "demosthenes_lowres.obj",
+                           "spot_triangulated.obj"}) {
+    const TriMesh m = load(file, 0);
+    const FaceField n = smooth(m);
+    Constraints feat;
+    const Constraints* c = nullptr;
+    if (std::strcmp(file, "fandisk.obj") == 0) feat = detect_features(m, nullptr), c = &feat;
+    const Partition pn = normal_cvt(m, n, c);
+    const Partition ps = spatial_cvt(m, sample_regions(m, pn, c), pn, c);
+    for (const auto& v : vs) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const CleanupResult r = cleanup(m, ps, c, v.p);
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::printf("| %s | %zu | %d | %s | %d | %d | %d | %d | %.3f |\n", file, m.num_faces(), ps.num_regions, v.name,
+                  r.partition.num_regions, r.failing, r.rounds, r.merges, s);
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc > 1 && std::strcmp(argv[1], "--cleanup-variants") == 0) return cleanup_variants();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
