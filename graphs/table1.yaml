@@ -12,10 +12,7 @@ nodes:
   pn:       {type: normal-cvt, in: {mesh: load.mesh, normals: normals.normals, constraints: features.constraints}}
   samples:  {type: sample-regions, in: {mesh: load.mesh, partition: pn.partition, constraints: features.constraints}}
   ps:       {type: spatial-cvt, in: {mesh: load.mesh, generators: samples.generators, partition: pn.partition, constraints: features.constraints}}
-  clean:
-    type: cleanup
-    in: {mesh: load.mesh, partition: ps.partition, constraints: features.constraints}
-    params: {plane_tol_rel: 0.08, convex_tol_deg: 45}
+  clean:    {type: cleanup, in: {mesh: load.mesh, partition: ps.partition, constraints: features.constraints}}
   coarse:   {type: extract, in: {mesh: load.mesh, partition: clean.partition, constraints: features.constraints}}
   quads:    {type: quadrangulate, in: {coarse: coarse.coarse}}
   surface:  {type: resample, in: {mesh: load.mesh, partition: clean.partition, coarse: coarse.coarse, quads: quads.quads}, params: {levels: 4}}
