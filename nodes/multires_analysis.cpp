@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 #include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/topologyDescriptor.h>
@@ -32,11 +33,26 @@ struct OsdPoint {
 static_assert(sizeof(OsdPoint) == sizeof(Vec3));
 
 // A row of the refinement matrix: the weights of the coarse vertices.
-struct OsdRow {
-  std::vector<std::pair<int, double>> w;
-  void Clear() { w.clear(); }
-  void AddWithWeight(const OsdRow& s, double weight) {
-    for (const auto& [j, ws] : s.w) w.emplace_back(j, ws * weight);
+// Records the refinement matrix: a level-l vertex is a column (`src`), a level-(l+1) vertex
+// appends its (row, column, weight) triplets, contiguously (OpenSubdiv fills one child at a
+// time: Clear, then its weights). Edge and vertex children also read the face children of
+// the same level; their recorded rows are expanded. Duplicates are summed by setFromTriplets.
+struct OsdRowRecorder {
+  int row = -1;
+  bool src = false;
+  std::size_t begin = 0, end = 0;
+  std::vector<Eigen::Triplet<double>>* out = nullptr;
+  void Clear() { begin = end = out->size(); }
+  void AddWithWeight(const OsdRowRecorder& s, double weight) {
+    if (s.src) {
+      out->emplace_back(row, s.row, weight);
+    } else {
+      for (std::size_t i = s.begin; i < s.end; ++i) {
+        const Eigen::Triplet<double> t = (*out)[i];
+        out->emplace_back(row, t.col(), t.value() * weight);
+      }
+    }
+    end = out->size();
   }
 };
 
@@ -285,17 +301,33 @@ std::vector<Vec3> CatmarkHierarchy::subdivide(int level, const std::vector<Vec3>
 
 Eigen::SparseMatrix<double> CatmarkHierarchy::refinement_matrix(int level) const {
   const int n0 = num_vertices(level), n1 = num_vertices(level + 1);
-  std::vector<OsdRow> src(n0), dst(n1);
-  for (int i = 0; i < n0; ++i) src[i].w.emplace_back(i, 1.0);
-  osd::PrimvarRefinerReal<double> pr(*impl_->refiner);
-  OsdRow* d = dst.data();
-  pr.Interpolate(level + 1, src.data(), d);
+  std::vector<OsdRowRecorder> src(n0), dst(n1);
   std::vector<Eigen::Triplet<double>> trip;
-  for (int r = 0; r < n1; ++r)
-    for (const auto& [j, w] : dst[r].w) trip.emplace_back(r, j, w);
-  Eigen::SparseMatrix<double> m(n1, n0);
-  m.setFromTriplets(trip.begin(), trip.end());
-  return m;
+  trip.reserve(std::size_t(n1) * 9);
+  for (int i = 0; i < n0; ++i) src[i].row = i, src[i].src = true, src[i].out = &trip;
+  for (int r = 0; r < n1; ++r) dst[r].row = r, dst[r].out = &trip;
+  osd::PrimvarRefinerReal<double> pr(*impl_->refiner);
+  OsdRowRecorder* d = dst.data();
+  pr.Interpolate(level + 1, src.data(), d);
+  // compressed rows straight from each child's recorded range (columns sorted, duplicates summed)
+  std::vector<int> offs(n1 + 1, 0), cols;
+  std::vector<double> vals;
+  cols.reserve(std::size_t(n1) * 9);
+  vals.reserve(std::size_t(n1) * 9);
+  std::vector<std::pair<int, double>> row;
+  for (int r = 0; r < n1; ++r) {
+    row.clear();
+    for (std::size_t i = dst[r].begin; i < dst[r].end; ++i) row.emplace_back(trip[i].col(), trip[i].value());
+    std::sort(row.begin(), row.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i > 0 && row[i].first == row[i - 1].first && int(cols.size()) > offs[r]) vals.back() += row[i].second;
+      else cols.push_back(row[i].first), vals.push_back(row[i].second);
+    }
+    offs[r + 1] = int(cols.size());
+  }
+  const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> m(n1, n0, int(cols.size()), offs.data(),
+                                                                         cols.data(), vals.data());
+  return Eigen::SparseMatrix<double>(m);
 }
 
 std::vector<Vec3> CatmarkHierarchy::limit(const std::vector<Vec3>& finest) const {
@@ -362,16 +394,40 @@ std::vector<Vec3> least_squares_coarsen(const CatmarkHierarchy& h, int level, co
   const Eigen::SparseMatrix<double> r = h.refinement_matrix(level);
   const Eigen::SparseMatrix<double> rt = r.transpose();
   const Eigen::SparseMatrix<double> a = rt * r;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(a);
-  if (solver.info() != Eigen::Success)
-    throw SolverError("multires analysis: the normal equations of level " + std::to_string(level) +
-                      " are singular (" + std::to_string(a.rows()) + " unknowns); try analysis: restriction");
   Eigen::MatrixXd b(fine.size(), 3);
   for (std::size_t i = 0; i < fine.size(); ++i)
     for (int c = 0; c < 3; ++c) b(i, c) = fine[i][c];
-  const Eigen::MatrixXd x = solver.solve(rt * b);
-  if (solver.info() != Eigen::Success || !x.allFinite())
-    throw SolverError("multires analysis: least-squares solve of level " + std::to_string(level) + " failed");
+  const Eigen::MatrixXd rhs = rt * b;
+  // R^T R is well conditioned (Catmull-Clark basis functions overlap little): conjugate
+  // gradients from the vertex children (the restriction) converge in a few dozen steps,
+  // far cheaper than a sparse Cholesky with its fill-in; the sparse Cholesky stays as the
+  // fallback. Either way the details store the whole residual, so the round trip is exact.
+  const auto child = h.vertex_children(level);
+  Eigen::MatrixXd x0(a.rows(), 3);
+  for (Eigen::Index i = 0; i < a.rows(); ++i)
+    for (int c = 0; c < 3; ++c) x0(i, c) = fine[child[i]][c];
+  Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
+  cg.setTolerance(1e-10);
+  cg.setMaxIterations(2000);
+  cg.compute(a);
+  Eigen::MatrixXd x;
+  bool ok = cg.info() == Eigen::Success;
+  if (ok) {
+    x.resize(a.rows(), 3);
+    for (int c = 0; c < 3 && ok; ++c) {
+      x.col(c) = cg.solveWithGuess(rhs.col(c), x0.col(c));
+      ok = cg.info() == Eigen::Success && x.col(c).allFinite();
+    }
+  }
+  if (!ok) {
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(a);
+    if (solver.info() != Eigen::Success)
+      throw SolverError("multires analysis: the normal equations of level " + std::to_string(level) +
+                        " are singular (" + std::to_string(a.rows()) + " unknowns); try analysis: restriction");
+    x = solver.solve(rhs);
+    if (solver.info() != Eigen::Success || !x.allFinite())
+      throw SolverError("multires analysis: least-squares solve of level " + std::to_string(level) + " failed");
+  }
   std::vector<Vec3> out(x.rows());
   for (Eigen::Index i = 0; i < x.rows(); ++i) out[i] = Vec3(x(i, 0), x(i, 1), x(i, 2));
   return out;

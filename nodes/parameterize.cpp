@@ -48,6 +48,58 @@ Vec2 polygon_corner(int k, int i) {
   return Vec2(std::cos(a), std::sin(a));
 }
 
+std::vector<Vec2> chart_polygon(const PolyMesh& c, int cf) {
+  const auto& corners = c.faces.at(cf);
+  const int k = int(corners.size());
+  std::vector<double> len(k, 0.0);
+  double total = 0;
+  for (int i = 0; i < k; ++i) {
+    const int e = i < int(c.face_edges[cf].size()) ? c.face_edges[cf][i] : -1;
+    double l = 0;
+    if (e >= 0 && e < int(c.edges.size()) && c.edges[e].chain_points.size() >= 2) {
+      const auto& cp = c.edges[e].chain_points;
+      for (std::size_t j = 1; j < cp.size(); ++j) l += (cp[j] - cp[j - 1]).norm();
+    } else if (corners[i] >= 0 && corners[i] < int(c.points.size()) && corners[(i + 1) % k] >= 0 &&
+               corners[(i + 1) % k] < int(c.points.size())) {
+      l = (c.points[corners[(i + 1) % k]] - c.points[corners[i]]).norm();
+    }
+    len[i] = std::isfinite(l) ? l : 0.0;
+    total += len[i];
+  }
+  // shares proportional to length, clamped to [lo, hi]: clamped sides are fixed and the rest
+  // of the circle is shared by the others in proportion to their lengths, until none moves
+  const double lo = 0.25 / k, hi = 0.4;
+  std::vector<double> share(k, 1.0 / k);
+  std::vector<char> fixed(k, 0);
+  if (total > 0) {
+    for (int round = 0; round <= k; ++round) {
+      double rest = 1.0, free_len = 0;
+      int nfree = 0;
+      for (int i = 0; i < k; ++i)
+        if (fixed[i]) rest -= share[i];
+        else free_len += len[i], ++nfree;
+      if (nfree == 0) break;
+      for (int i = 0; i < k; ++i)
+        if (!fixed[i]) share[i] = free_len > 0 ? rest * len[i] / free_len : rest / nfree;
+      bool changed = false;  // fix the too long sides first; only then the too short ones
+      for (int i = 0; i < k; ++i)
+        if (!fixed[i] && share[i] > hi) share[i] = hi, fixed[i] = 1, changed = true;
+      if (!changed)
+        for (int i = 0; i < k; ++i)
+          if (!fixed[i] && share[i] < lo) share[i] = lo, fixed[i] = 1, changed = true;
+      if (!changed) break;
+    }
+  }
+  std::vector<Vec2> out(k);
+  double acc = 0;
+  for (int i = 0; i < k; ++i) {
+    const double a = 2.0 * M_PI * acc;
+    out[i] = Vec2(std::cos(a), std::sin(a));
+    acc += share[i];
+  }
+  return out;
+}
+
 std::vector<int> side_chain(const TriMesh& mesh, const Partition& part, const PolyMesh& c, int cf, int side) {
   const auto& corners = c.faces[cf];
   const int k = int(corners.size());
@@ -87,6 +139,7 @@ RegionChart parameterize_region(const TriMesh& mesh, const Partition& part, cons
   ch.region = c.face_region.at(cf);
   const int k = int(c.faces[cf].size());
   ch.sides = k;
+  ch.corners = chart_polygon(c, cf);
   if (k < 3)
     throw InvalidInput("parameterize: " + region_name(c, cf) + " has " + std::to_string(k) +
                        " corners; the coarse mesh needs >= 3 per face (extract inserts them)");
@@ -123,7 +176,7 @@ RegionChart parameterize_region(const TriMesh& mesh, const Partition& part, cons
     const double total = t.back();
     for (std::size_t j = 0; j < chain.size(); ++j) t[j] = total > 0 ? t[j] / total : double(j) / double(chain.size() - 1);
     t.back() = 1.0;
-    const Vec2 a = polygon_corner(k, i), b = polygon_corner(k, i + 1);
+    const Vec2 a = ch.corners[i], b = ch.corners[(i + 1) % k];
     for (std::size_t j = 0; j + 1 < chain.size(); ++j) {
       auto it = local.find(chain[j]);
       if (it == local.end())
@@ -289,7 +342,29 @@ SurfacePoint ChartLocator::locate(const TriMesh& mesh, const Vec2& uv) const {
   b = s > 0 ? b / s : Vec3(1.0 / 3, 1.0 / 3, 1.0 / 3);
   for (int j = 0; j < 3; ++j) sp.v[j] = ch.vertices[ch.tris[best][j]];
   sp.b = b;
+  sp.tri = best;
   return sp;
+}
+
+SurfacePoint ChartLocator::locate_hinted(const TriMesh& mesh, const Vec2& uv, int hint) const {
+  const RegionChart& ch = *chart_;
+  if (hint >= 0 && hint < int(ch.tris.size())) {
+    const Vec2& a = ch.uv[ch.tris[hint][0]];
+    const Vec2& b = ch.uv[ch.tris[hint][1]];
+    const Vec2& c = ch.uv[ch.tris[hint][2]];
+    const double area = cross2(b - a, c - a);
+    if (std::fabs(area) >= 1e-300) {
+      const double l1 = cross2(c - b, uv - b) / area, l2 = cross2(a - c, uv - c) / area, l3 = 1.0 - l1 - l2;
+      if (l1 > 1e-12 && l2 > 1e-12 && l3 > 1e-12) {
+        SurfacePoint sp;
+        for (int j = 0; j < 3; ++j) sp.v[j] = ch.vertices[ch.tris[hint][j]];
+        sp.b = Vec3(l1, l2, l3);
+        sp.tri = hint;
+        return sp;
+      }
+    }
+  }
+  return locate(mesh, uv);
 }
 
 SurfacePoint chain_point(const RegionChart& ch, int side, double t) {

@@ -2,7 +2,8 @@
 //! Parameterization of the regions of P_S over their coarse polygons (report section 3.4,
 //! "Resampling"; SGP 2004, "Parameterization of triangle meshes over quadrilateral domains").
 //! Each region is a topological disk bounded by the chains of its coarse edges; it is mapped
-//! onto the regular k-gon of its coarse face (corner i at angle 2 pi i / k on the unit circle).
+//! onto the convex polygon of its coarse face (chart_polygon: corners on the unit circle, spaced by
+//! the sides' arc lengths).
 //! Boundary chains go to the polygon sides by arc length, so both regions sharing a chain map
 //! it identically (the map is seamless); the interior by Floater's mean-value weights (or
 //! clamped cotangent weights), solved with Eigen's SparseLU. A convex boundary with positive
@@ -28,6 +29,7 @@ struct RegionChart {
   int coarse_face = -1;                 //!< coarse face of M_B
   int region = -1;                      //!< region of P_S
   int sides = 0;                        //!< k, the number of polygon sides
+  std::vector<Vec2> corners;            //!< k chart polygon corners (chart_polygon)
   std::vector<int> vertices;            //!< local id -> input vertex id
   std::vector<Vec2> uv;                 //!< local id -> position in the k-gon
   std::vector<int> faces;               //!< input faces of the region
@@ -38,8 +40,14 @@ struct RegionChart {
   std::vector<std::vector<double>> side_t;
 };
 
-//! corner i of the regular k-gon used as the chart of a k-sided coarse face
+//! corner i of the regular k-gon
 Vec2 polygon_corner(int k, int i);
+
+//! The chart polygon of coarse face cf: corner i on the unit circle at the angle 2 pi times
+//! the arc length of sides 0..i-1 over the perimeter (side lengths from the chains'
+//! chain_points, else the corner distance), each side's share clamped to [0.25/k, 0.4] so
+//! the polygon stays convex and no side degenerates. Equal sides give the regular k-gon.
+std::vector<Vec2> chart_polygon(const PolyMesh& coarse, int cf);
 
 //! Oriented chain of side `side` of coarse face `cf` (corner i -> corner i+1).
 //! \throw InvalidInput when the coarse edge does not match the face's corners.
@@ -56,6 +64,7 @@ std::vector<RegionChart> parameterize(const TriMesh& mesh, const Partition& part
 struct SurfacePoint {
   std::array<int, 3> v{-1, -1, -1};
   Vec3 b{0, 0, 0};
+  int tri = -1;  //!< chart-local triangle (index into RegionChart::tris) when located in a chart, else -1
   Vec3 position(const TriMesh& mesh) const {
     return mesh.point(v[0]) * b[0] + mesh.point(v[1]) * b[1] + mesh.point(v[2]) * b[2];
   }
@@ -68,6 +77,9 @@ class ChartLocator {
   //! the input surface point at chart position uv; outside the chart (rounding), the nearest
   //! triangle's clamped barycentric point
   SurfacePoint locate(const TriMesh& mesh, const Vec2& uv) const;
+  //! same result as locate when uv lies inside chart triangle `hint` (checked first; a cheap
+  //! path for small moves), else locate
+  SurfacePoint locate_hinted(const TriMesh& mesh, const Vec2& uv, int hint) const;
 
  private:
   const RegionChart* chart_;

@@ -20,6 +20,105 @@ namespace {
 using EdgeKey = std::pair<int, int>;
 EdgeKey key(int a, int b) { return {std::min(a, b), std::max(a, b)}; }
 
+
+double cross2(const Vec2& a, const Vec2& b) { return a[0] * b[1] - a[1] * b[0]; }
+
+// Relaxation of the finest vertices inside their charts (docs/resample.md, "Relaxation"):
+// Gauss-Seidel sweeps, chart by chart (charts share only fixed border vertices, so charts run
+// in parallel and the result does not depend on the thread count). Each free vertex moves in
+// its chart by the tangential part of (centroid of its edge neighbours - its position), mapped
+// to the chart through the input triangle it lies in, and is placed back on the input there.
+// A move leaving the polygon or making an incident quad's corner worse than before and
+// non-convex is halved (up to 4 times) or dropped, so the layout never folds.
+void relax_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& charts,
+                     const std::vector<std::unique_ptr<ChartLocator>>& locators,
+                     const std::vector<std::array<int, 4>>& faces, const std::vector<int>& face_chart,
+                     const std::vector<std::array<Vec2, 4>>& corner_uv, const std::vector<int>& vchart,
+                     const std::vector<char>& on_border, int iterations, std::vector<Vec2>& vuv,
+                     std::vector<SurfacePoint>& where, std::vector<Vec3>& pos) {
+  const int nv = int(vuv.size()), nf = int(faces.size());
+  std::vector<int> start(nv + 1, 0), inc(4 * std::size_t(nf));
+  for (const auto& f : faces)
+    for (int v : f) ++start[v + 1];
+  for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int f = 0; f < nf; ++f)
+      for (int j = 0; j < 4; ++j) inc[fill[faces[f][j]]++] = 4 * f + j;
+  }
+  auto corner = [&](int f, int j) {
+    const int w = faces[f][j];
+    return on_border[w] ? corner_uv[f][j] : vuv[w];
+  };
+  // orientation of each chart's layout (+1: quads counter-clockwise in the chart)
+  std::vector<double> area(charts.size(), 0.0);
+  for (int f = 0; f < nf; ++f) {
+    const Vec2 c0 = corner(f, 0), c1 = corner(f, 1), c2 = corner(f, 2), c3 = corner(f, 3);
+    area[face_chart[f]] += cross2(c2 - c0, c3 - c1);
+  }
+  std::vector<std::vector<int>> free_of(charts.size());
+  for (int v = 0; v < nv; ++v)
+    if (!on_border[v] && where[v].tri >= 0) free_of[vchart[v]].push_back(v);
+  tbb::parallel_for(std::size_t(0), charts.size(), [&](std::size_t c) {
+    if (free_of[c].empty()) return;
+    const RegionChart& ch = charts[c];
+    const int k = ch.sides;
+    const double sigma = area[c] >= 0 ? 1.0 : -1.0;
+    std::vector<Vec2> pc(k + 1);
+    for (int i = 0; i <= k; ++i) pc[i] = ch.corners[i % k];
+    auto inside = [&](const Vec2& u) {
+      for (int i = 0; i < k; ++i)
+        if (cross2(pc[i + 1] - pc[i], u - pc[i]) <= 1e-9) return false;
+      return true;
+    };
+    auto score = [&](int f) {  // smallest corner cross product of quad f in the chart
+      std::array<Vec2, 4> q{corner(f, 0), corner(f, 1), corner(f, 2), corner(f, 3)};
+      double m = 1e300;
+      for (int j = 0; j < 4; ++j) m = std::min(m, sigma * cross2(q[(j + 1) % 4] - q[j], q[(j + 3) % 4] - q[j]));
+      return m;
+    };
+    std::vector<double> before;
+    for (int it = 0; it < iterations; ++it)
+      for (int v : free_of[c]) {
+        Vec3 cen(0, 0, 0);
+        const int n = start[v + 1] - start[v];
+        for (int i = start[v]; i < start[v + 1]; ++i) {
+          const int f = inc[i] / 4, j = inc[i] % 4;
+          cen += pos[faces[f][(j + 1) % 4]] + pos[faces[f][(j + 3) % 4]];
+        }
+        const Vec3 d = cen / double(2 * n) - pos[v];
+        const int tri = where[v].tri;
+        const auto& t = ch.tris[tri];
+        const Vec3 p0 = mesh.point(ch.vertices[t[0]]);
+        const Vec3 e1 = mesh.point(ch.vertices[t[1]]) - p0, e2 = mesh.point(ch.vertices[t[2]]) - p0;
+        const double a11 = OpenMesh::dot(e1, e1), a12 = OpenMesh::dot(e1, e2), a22 = OpenMesh::dot(e2, e2);
+        const double det = a11 * a22 - a12 * a12;
+        if (!(det > 1e-12 * a11 * a22)) continue;
+        const double b1 = OpenMesh::dot(e1, d), b2 = OpenMesh::dot(e2, d);
+        const double al = (b1 * a22 - b2 * a12) / det, be = (a11 * b2 - a12 * b1) / det;
+        Vec2 du = (ch.uv[t[1]] - ch.uv[t[0]]) * al + (ch.uv[t[2]] - ch.uv[t[0]]) * be;
+        const Vec2 old = vuv[v];
+        before.clear();
+        for (int i = start[v]; i < start[v + 1]; ++i) before.push_back(score(inc[i] / 4));
+        for (int s = 0; s < 4; ++s, du *= 0.5) {
+          const Vec2 nu = old + du;
+          if (!inside(nu)) continue;
+          vuv[v] = nu;
+          bool ok = true;
+          for (int i = start[v]; i < start[v + 1] && ok; ++i) {
+            const double sc = score(inc[i] / 4);
+            ok = sc > 0 || sc >= before[i - start[v]];
+          }
+          if (ok) {
+            where[v] = locators[c]->locate_hinted(mesh, nu, tri);
+            pos[v] = where[v].position(mesh);
+            break;
+          }
+          vuv[v] = old;
+        }
+      }
+  });
+}
 }  // namespace
 
 std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const QuadMesh& q) {
@@ -54,6 +153,7 @@ std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const
   std::vector<int> local(q.points.size(), -1);
   for (int cf = 0; cf < int(c.faces.size()); ++cf) {
     const int k = int(c.faces[cf].size());
+    const std::vector<Vec2> poly = chart_polygon(c, cf);
     const std::string where = "resample: the M_H0 quads of coarse face " + std::to_string(cf);
     if (patch[cf].empty()) throw InvalidInput(where + ": there are none (face_coarse never names it)");
     // directed boundary edges of the patch (the patch on the left)
@@ -126,8 +226,8 @@ std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const
     std::vector<char> fixed(verts.size(), 0);
     for (int i = 0; i < k; ++i) {
       const int v0 = loop[(best + 2 * i) % (2 * k)], v1 = loop[(best + 2 * i + 1) % (2 * k)];
-      uv[v0] = polygon_corner(k, i);
-      uv[v1] = (polygon_corner(k, i) + polygon_corner(k, i + 1)) * 0.5;
+      uv[v0] = poly[i];
+      uv[v1] = (poly[i] + poly[(i + 1) % k]) * 0.5;
       fixed[local[v0]] = fixed[local[v1]] = 1;
     }
     std::vector<int> unknown(verts.size(), -1);
@@ -174,7 +274,7 @@ std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const
           if (L.kind == QuadVertexLocation::Kind::Corner) {
             const auto it = std::find(corners.begin(), corners.end(), L.id);
             ok = it != corners.end() && std::count(corners.begin(), corners.end(), L.id) == 1;
-            if (ok) loc[pf][j] = polygon_corner(k, int(it - corners.begin()));
+            if (ok) loc[pf][j] = poly[int(it - corners.begin())];
           } else if (L.kind == QuadVertexLocation::Kind::Edge) {
             const auto& fe = c.face_edges[cf];
             const auto it = std::find(fe.begin(), fe.end(), L.id);
@@ -183,7 +283,7 @@ std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const
               const int i = int(it - fe.begin());
               const bool fwd = c.edges[L.id].v0 == corners[i];
               const double t = fwd ? L.weight[0] : 1.0 - L.weight[0];
-              loc[pf][j] = polygon_corner(k, i) * (1.0 - t) + polygon_corner(k, i + 1) * t;
+              loc[pf][j] = poly[i] * (1.0 - t) + poly[(i + 1) % k] * t;
             }
           } else {
             ok = L.id == cf;
@@ -192,7 +292,7 @@ std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const
             for (int m = 0; m < 4 && ok; ++m) {
               if (L.corner[m] < 0) continue;
               ok = L.corner[m] < k;
-              u += polygon_corner(k, L.corner[m]) * L.weight[m];
+              u += poly[L.corner[m]] * L.weight[m];
               wsum += L.weight[m];
             }
             ok = ok && std::fabs(wsum - 1.0) < 1e-9;
@@ -209,6 +309,7 @@ std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const
 TriMesh level_trimesh(const MultiresSurface& s, int level) {
   const auto& lv = s.levels.at(level);
   TriMesh t;
+  t.mesh.reserve(lv.points.size(), 3 * lv.faces.size() + lv.points.size(), 2 * lv.faces.size());
   for (const auto& p : lv.points) t.mesh.add_vertex(p);
   for (const auto& f : lv.faces) {
     std::array<OMesh::VertexHandle, 4> h;
@@ -283,41 +384,49 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
   const int last = p.levels - 1;
   const auto finest_faces = h.quads(last);
   const int nv = h.num_vertices(last);
+  const int nff = int(finest_faces.size());
   std::vector<int> vchart(nv, -1);
   std::vector<Vec2> vuv(nv);
-  for (std::size_t f = 0; f < finest_faces.size(); ++f)
+  for (int f = 0; f < nff; ++f)
     for (int j = 0; j < 4; ++j) {
       const int v = finest_faces[f][j];
       if (vchart[v] < 0) vchart[v] = face_chart[f], vuv[v] = corner_uv[f][j];
     }
+  for (int v = 0; v < nv; ++v)
+    if (vchart[v] < 0) throw InvalidInput("resample: finest vertex " + std::to_string(v) + " has no face");
+  // where each finest vertex lands on the input: on a side chain (seams, creases) or inside a chart
+  std::vector<SurfacePoint> where(nv);
+  std::vector<char> on_border(nv, 0);
   std::vector<Vec3> finest(nv);
-  const bool colors = !mesh.vertex_colors.empty();
-  std::vector<Vec3> finest_colors(colors ? nv : 0);
   tbb::parallel_for(tbb::blocked_range<int>(0, nv, 1024), [&](const auto& range) {
     for (int v = range.begin(); v < range.end(); ++v) {
-      if (vchart[v] < 0) throw InvalidInput("resample: finest vertex " + std::to_string(v) + " has no face");
       const RegionChart& ch = charts[vchart[v]];
       const Vec2 u = vuv[v];
-      SurfacePoint sp;
       bool on_side = false;
       for (int i = 0; i < ch.sides && !on_side; ++i) {
-        const Vec2 a = polygon_corner(ch.sides, i), b = polygon_corner(ch.sides, i + 1);
+        const Vec2 a = ch.corners[i], b = ch.corners[(i + 1) % ch.sides];
         const Vec2 ab = b - a;
         const double t = OpenMesh::dot(u - a, ab) / ab.sqrnorm();
         if (t < -1e-9 || t > 1 + 1e-9) continue;
         if ((u - (a + ab * t)).norm() > 1e-9) continue;
-        sp = chain_point(ch, i, std::clamp(t, 0.0, 1.0));
+        where[v] = chain_point(ch, i, std::clamp(t, 0.0, 1.0));
         on_side = true;
       }
-      if (!on_side) sp = locators[vchart[v]]->locate(mesh, u);
-      finest[v] = sp.position(mesh);
-      if (colors) {
-        Vec3 col(0, 0, 0);
-        for (int j = 0; j < 3; ++j) col += mesh.vertex_colors[sp.v[j]] * sp.b[j];
-        finest_colors[v] = col;
-      }
+      on_border[v] = on_side;
+      if (!on_side) where[v] = locators[vchart[v]]->locate(mesh, u);
+      finest[v] = where[v].position(mesh);
     }
   });
+  if (p.relax > 0) relax_in_charts(mesh, charts, locators, finest_faces, face_chart, corner_uv, vchart, on_border,
+                                   p.relax, vuv, where, finest);
+  const bool colors = !mesh.vertex_colors.empty();
+  std::vector<Vec3> finest_colors(colors ? nv : 0);
+  if (colors)
+    for (int v = 0; v < nv; ++v) {
+      Vec3 col(0, 0, 0);
+      for (int j = 0; j < 3; ++j) col += mesh.vertex_colors[where[v].v[j]] * where[v].b[j];
+      finest_colors[v] = col;
+    }
 
   ResampleResult r;
   r.surface = analyze(h, finest, quads.faces, quads.creases, p.analysis);
@@ -344,7 +453,7 @@ NodeSpec make_resample_spec() {
   const ResampleParams d;
   NodeSpec s;
   s.type = "resample";
-  s.version = 1;
+  s.version = 2;
   s.doc = "Catmull-Clark multiresolution surface over M_H0: regions parameterized over their coarse polygons, "
           "finest level placed on the input, analysis into levels + detail vectors";
   s.inputs = {{"mesh", "TriMesh", "the input surface (its vertex colors are carried to every level)"},
@@ -358,6 +467,8 @@ NodeSpec make_resample_spec() {
                                 "coarser levels: least-squares fit of the refinement, or the vertex children"),
               ParamSpec::choice("weights", "mean-value", {"mean-value", "harmonic"},
                                 "interior parameterization weights (harmonic = cotangent clamped >= 0)"),
+              ParamSpec::integer("relax", d.relax, 0, 1000,
+                                 "Gauss-Seidel sweeps relaxing the finest vertices inside their charts (0 = none)"),
               ParamSpec::integer("threads", d.threads, 0, 256, "0 = all cores; does not change results").no_effect()};
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
     ResampleParams p;
@@ -365,6 +476,7 @@ NodeSpec make_resample_spec() {
     p.analysis = ps.get_string("analysis") == "restriction" ? AnalysisMethod::Restriction : AnalysisMethod::LeastSquares;
     p.weights = ps.get_string("weights") == "harmonic" ? ParamWeights::Harmonic : ParamWeights::MeanValue;
     p.threads = int(ps.get_int("threads"));
+    p.relax = int(ps.get_int("relax"));
     auto r = resample(in.get<TriMesh>("mesh"), in.get<Partition>("partition"), in.get<PolyMesh>("coarse"),
                       in.get<QuadMesh>("quads"), p);
     ctx.log(std::to_string(r.surface.levels.size()) + " levels, finest " +

@@ -24,6 +24,7 @@ struct ResampleParams {
   int levels = 4;                                       // L, number of levels M_H0 .. M_H(L-1), [1, 8]
   AnalysisMethod analysis = AnalysisMethod::LeastSquares;  // how coarser levels are derived
   ParamWeights weights = ParamWeights::MeanValue;       // interior parameterization weights
+  int relax = 0;   // Gauss-Seidel sweeps relaxing the finest vertices in their charts, [0, 1000]
   int threads = 0;                                      // 0 = all cores; does not change results
 };
 

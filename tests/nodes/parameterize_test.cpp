@@ -22,14 +22,49 @@ void expect_bijective(const RegionChart& ch) {
     EXPECT_GT(a, 0) << "flipped triangle in chart " << ch.coarse_face;
     total += a;
   }
-  // the triangles tile the regular k-gon: area k/2 sin(2 pi / k)
-  EXPECT_NEAR(total, 0.5 * ch.sides * std::sin(2 * M_PI / ch.sides), 1e-9);
+  // the triangles tile the chart polygon (shoelace area of its corners)
+  ASSERT_EQ(int(ch.corners.size()), ch.sides);
+  double poly = 0;
+  for (int i = 0; i < ch.sides; ++i) {
+    const Vec2 a = ch.corners[i], b = ch.corners[(i + 1) % ch.sides];
+    poly += 0.5 * (a[0] * b[1] - a[1] * b[0]);
+  }
+  EXPECT_GT(poly, 0);
+  EXPECT_NEAR(total, poly, 1e-9);
 }
 
 TEST(Parameterize, PolygonCorners) {
   EXPECT_NEAR(polygon_corner(4, 0)[0], 1, 1e-15);
   EXPECT_NEAR(polygon_corner(4, 1)[1], 1, 1e-15);
   EXPECT_NEAR((polygon_corner(6, 6) - polygon_corner(6, 0)).norm(), 0, 1e-15);
+}
+
+TEST(Parameterize, ChartPolygonSpacesCornersByArcLength) {
+  // a coarse quad with sides of lengths 1, 3, 1, 3 (straight corner distances, no chains)
+  PolyMesh c;
+  c.points = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 3, 0), Vec3(0, 3, 0)};
+  c.faces = {{0, 1, 2, 3}};
+  c.face_edges = {{-1, -1, -1, -1}};
+  const auto q = chart_polygon(c, 0);
+  ASSERT_EQ(q.size(), 4u);
+  auto angle = [](const Vec2& a) { return std::atan2(a[1], a[0]); };
+  EXPECT_NEAR(angle(q[0]), 0.0, 1e-12);
+  EXPECT_NEAR(angle(q[1]), 2 * M_PI * 1.0 / 8.0, 1e-12);  // share 1/8 of the perimeter
+  EXPECT_NEAR(angle(q[2]), 2 * M_PI * 4.0 / 8.0, 1e-12);
+  EXPECT_NEAR(angle(q[3]), 2 * M_PI * 5.0 / 8.0 - 2 * M_PI, 1e-12);
+  // equal sides: the regular polygon
+  c.points = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0)};
+  const auto r = chart_polygon(c, 0);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR((r[i] - polygon_corner(4, i)).norm(), 0, 1e-12);
+  // a very long side is capped at 0.4 of the circle, a very short one raised to 0.25 / k
+  c.points = {Vec3(0, 0, 0), Vec3(100, 0, 0), Vec3(100, 1e-6, 0), Vec3(0, 1e-6, 0)};
+  const auto s = chart_polygon(c, 0);
+  for (int i = 0; i < 4; ++i) {
+    double share = (angle(s[(i + 1) % 4]) - angle(s[i])) / (2 * M_PI);
+    if (share < 0) share += 1;
+    EXPECT_LE(share, 0.4 + 1e-12);
+    EXPECT_GE(share, 0.25 / 4 - 1e-12);
+  }
 }
 
 TEST(Parameterize, CubeSphereChartsAreBijectiveAndSeamless) {

@@ -29,12 +29,21 @@ TEST(Resample, LayoutPutsCornersAndEdgePointsOnThePolygon) {
   auto d = cube_sphere(8, 0.1);
   auto uv = layout_quads_in_charts(d.coarse, d.quads);
   ASSERT_EQ(uv.size(), 24u);
+  // the four M_H0 quads of each coarse quad tile its chart polygon, each with positive area
+  std::vector<double> sum(d.coarse.faces.size(), 0.0);
   for (std::size_t f = 0; f < uv.size(); ++f) {
-    // each M_H0 quad of a quad coarse face is one quarter of the square chart: area 1/2
     const auto& c = uv[f];
     double a = 0;
     for (int j = 0; j < 4; ++j) a += c[j][0] * c[(j + 1) % 4][1] - c[j][1] * c[(j + 1) % 4][0];
-    EXPECT_NEAR(0.5 * a, 0.5, 1e-12);
+    EXPECT_GT(0.5 * a, 0.1);
+    sum[d.quads.face_coarse[f]] += 0.5 * a;
+  }
+  for (std::size_t cf = 0; cf < sum.size(); ++cf) {
+    const auto q = chart_polygon(d.coarse, int(cf));
+    double poly = 0;
+    for (std::size_t i = 0; i < q.size(); ++i)
+      poly += 0.5 * (q[i][0] * q[(i + 1) % q.size()][1] - q[i][1] * q[(i + 1) % q.size()][0]);
+    EXPECT_NEAR(sum[cf], poly, 1e-12);
   }
 }
 
