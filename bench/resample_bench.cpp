@@ -1,12 +1,20 @@
 // resample / analysis / edit timings on the closed bunny (issue 5: resample at L = 4 under
-// 3 s on 2 cores). The segmentation and base-domain stages run once, outside the timings.
-//   ./build/resample_bench --benchmark_min_time=1x
+// 3 s on 2 cores) and on a ~1M-face input (the bunny after two Loop subdivision steps,
+// OpenMesh LoopT, 955K faces: under 60 s and 4 GiB). The segmentation and base-domain stages
+// run once, outside the timings, with graphs/shape.yaml's cleanup tolerances.
+//   ./build/resample_bench --benchmark_filter=Bunny
+//   ./build/resample_bench --benchmark_filter=Million   # peak_rss_MiB: the whole process
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
+#include <sys/resource.h>
+
 #include <benchmark/benchmark.h>
 
 #include <memory>
 #include <string>
 
 #include "nodes/cleanup.h"
+#include "nodes/detect_features.h"
 #include "nodes/edit.h"
 #include "nodes/extract.h"
 #include "nodes/normal_cvt.h"
@@ -27,21 +35,54 @@ struct Inputs {
   QuadMesh quads;
 };
 
+Inputs prepare(int loop_steps) {
+  Inputs x;
+  x.mesh = read_mesh(std::string(PATINA_SOURCE_DIR) + "/data/bunny_closed.obj");
+  if (loop_steps > 0) {
+    OpenMesh::Subdivider::Uniform::LoopT<OMesh> loop;
+    loop.attach(x.mesh.mesh);
+    loop(loop_steps);
+    loop.detach();
+    x.mesh.mesh.update_face_normals();
+  }
+  // the stages of graphs/shape.yaml with its parameters
+  const FaceField n = smooth_normals(x.mesh);
+  const Constraints c = detect_features(x.mesh, nullptr);
+  const Partition pn = normal_cvt(x.mesh, n, &c);
+  const Generators g = sample_regions(x.mesh, pn, &c);
+  const Partition ps = spatial_cvt(x.mesh, g, pn, &c);
+  CleanupParams cp;
+  cp.plane_tol_rel = 0.08;
+  cp.convex_tol_deg = 45;
+  x.partition = cleanup(x.mesh, ps, &c, cp).partition;
+  x.coarse = extract_coarse_mesh(x.mesh, x.partition, &c);
+  x.quads = quadrangulate(x.coarse);
+  return x;
+}
+
 const Inputs& bunny() {
-  static const Inputs in = [] {
-    Inputs x;
-    x.mesh = read_mesh(std::string(PATINA_SOURCE_DIR) + "/data/bunny_closed.obj");
-    const FaceField n = smooth_normals(x.mesh);
-    const Partition pn = normal_cvt(x.mesh, n, nullptr);
-    const Generators g = sample_regions(x.mesh, pn, nullptr);
-    const Partition ps = spatial_cvt(x.mesh, g, pn, nullptr);
-    x.partition = cleanup(x.mesh, ps, nullptr).partition;
-    x.coarse = extract_coarse_mesh(x.mesh, x.partition);
-    x.quads = quadrangulate(x.coarse);
-    return x;
-  }();
+  static const Inputs in = prepare(0);
   return in;
 }
+
+void BM_ResampleMillion(benchmark::State& state) {
+  static const Inputs in = prepare(2);
+  ResampleParams p;
+  p.levels = 4;
+  std::size_t finest = 0;
+  for (auto _ : state) {
+    auto r = resample(in.mesh, in.partition, in.coarse, in.quads, p);
+    finest = r.surface.levels.back().points.size();
+    benchmark::DoNotOptimize(r);
+  }
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  state.counters["input_faces"] = double(in.mesh.num_faces());
+  state.counters["M_H0_quads"] = double(in.quads.faces.size());
+  state.counters["finest_vertices"] = double(finest);
+  state.counters["peak_rss_MiB"] = double(ru.ru_maxrss) / 1024.0;
+}
+BENCHMARK(BM_ResampleMillion)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 void BM_ResampleBunny(benchmark::State& state) {
   const Inputs& in = bunny();

@@ -406,19 +406,21 @@ std::vector<Vec3> least_squares_coarsen(const CatmarkHierarchy& h, int level, co
   Eigen::MatrixXd x0(a.rows(), 3);
   for (Eigen::Index i = 0; i < a.rows(); ++i)
     for (int c = 0; c < 3; ++c) x0(i, c) = fine[child[i]][c];
-  Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
-  cg.setTolerance(1e-10);
-  cg.setMaxIterations(2000);
-  cg.compute(a);
-  Eigen::MatrixXd x;
-  bool ok = cg.info() == Eigen::Success;
-  if (ok) {
-    x.resize(a.rows(), 3);
-    for (int c = 0; c < 3 && ok; ++c) {
-      x.col(c) = cg.solveWithGuess(rhs.col(c), x0.col(c));
-      ok = cg.info() == Eigen::Success && x.col(c).allFinite();
-    }
-  }
+  // the three coordinates are independent solves: run them concurrently (same result on any
+  // number of threads, each column's arithmetic is sequential)
+  Eigen::MatrixXd x(a.rows(), 3);
+  std::array<char, 3> col_ok{0, 0, 0};
+  tbb::parallel_for(0, 3, [&](int c) {
+    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
+    cg.setTolerance(1e-10);
+    cg.setMaxIterations(2000);
+    cg.compute(a);
+    if (cg.info() != Eigen::Success) return;
+    const Eigen::VectorXd xc = cg.solveWithGuess(rhs.col(c), x0.col(c));
+    col_ok[c] = cg.info() == Eigen::Success && xc.allFinite();
+    x.col(c) = xc;
+  });
+  bool ok = col_ok[0] && col_ok[1] && col_ok[2];
   if (!ok) {
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(a);
     if (solver.info() != Eigen::Success)

@@ -48,9 +48,14 @@ Vec2 polygon_corner(int k, int i) {
   return Vec2(std::cos(a), std::sin(a));
 }
 
-std::vector<Vec2> chart_polygon(const PolyMesh& c, int cf) {
+std::vector<Vec2> chart_polygon(const PolyMesh& c, int cf, ChartPolygon mode) {
   const auto& corners = c.faces.at(cf);
   const int k = int(corners.size());
+  if (mode == ChartPolygon::Regular) {
+    std::vector<Vec2> out(k);
+    for (int i = 0; i < k; ++i) out[i] = polygon_corner(k, i);
+    return out;
+  }
   std::vector<double> len(k, 0.0);
   double total = 0;
   for (int i = 0; i < k; ++i) {
@@ -139,7 +144,7 @@ RegionChart parameterize_region(const TriMesh& mesh, const Partition& part, cons
   ch.region = c.face_region.at(cf);
   const int k = int(c.faces[cf].size());
   ch.sides = k;
-  ch.corners = chart_polygon(c, cf);
+  ch.corners = chart_polygon(c, cf, p.polygon);
   if (k < 3)
     throw InvalidInput("parameterize: " + region_name(c, cf) + " has " + std::to_string(k) +
                        " corners; the coarse mesh needs >= 3 per face (extract inserts them)");

@@ -19,9 +19,12 @@
 namespace patina {
 
 enum class ParamWeights { MeanValue, Harmonic };
+//! the chart polygon: corners spaced by the sides' arc lengths, or the regular k-gon
+enum class ChartPolygon { ArcLength, Regular };
 
 struct ParameterizeParams {
   ParamWeights weights = ParamWeights::MeanValue;  // interior map; harmonic = cotangent clamped to >= 0
+  ChartPolygon polygon = ChartPolygon::ArcLength;  // chart polygon of each coarse face
 };
 
 //! The map of one region onto its k-gon.
@@ -47,7 +50,8 @@ Vec2 polygon_corner(int k, int i);
 //! the arc length of sides 0..i-1 over the perimeter (side lengths from the chains'
 //! chain_points, else the corner distance), each side's share clamped to [0.25/k, 0.4] so
 //! the polygon stays convex and no side degenerates. Equal sides give the regular k-gon.
-std::vector<Vec2> chart_polygon(const PolyMesh& coarse, int cf);
+//! With ChartPolygon::Regular, the regular k-gon (polygon_corner).
+std::vector<Vec2> chart_polygon(const PolyMesh& coarse, int cf, ChartPolygon mode = ChartPolygon::ArcLength);
 
 //! Oriented chain of side `side` of coarse face `cf` (corner i -> corner i+1).
 //! \throw InvalidInput when the coarse edge does not match the face's corners.

@@ -121,7 +121,7 @@ void relax_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& charts
 }
 }  // namespace
 
-std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const QuadMesh& q) {
+std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const QuadMesh& q, ChartPolygon polygon) {
   const int nf = int(q.faces.size());
   if (int(q.face_coarse.size()) != nf)
     throw InvalidInput("resample: M_H0 has " + std::to_string(nf) + " quads but " +
@@ -153,7 +153,7 @@ std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const
   std::vector<int> local(q.points.size(), -1);
   for (int cf = 0; cf < int(c.faces.size()); ++cf) {
     const int k = int(c.faces[cf].size());
-    const std::vector<Vec2> poly = chart_polygon(c, cf);
+    const std::vector<Vec2> poly = chart_polygon(c, cf, polygon);
     const std::string where = "resample: the M_H0 quads of coarse face " + std::to_string(cf);
     if (patch[cf].empty()) throw InvalidInput(where + ": there are none (face_coarse never names it)");
     // directed boundary edges of the patch (the patch on the left)
@@ -341,13 +341,14 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
 
   ParameterizeParams pp;
   pp.weights = p.weights;
+  pp.polygon = p.polygon;
   const std::vector<RegionChart> charts = parameterize(mesh, part, coarse, pp);
   std::vector<std::unique_ptr<ChartLocator>> locators(charts.size());
   tbb::parallel_for(std::size_t(0), charts.size(), [&](std::size_t i) { locators[i] = std::make_unique<ChartLocator>(charts[i]); });
 
   const CatmarkHierarchy h = CatmarkHierarchy::from_quads(int(quads.points.size()), quads.faces, quads.creases, p.levels);
   // chart position of every face corner, level by level (bilinear subdivision of the layout)
-  std::vector<std::array<Vec2, 4>> corner_uv = layout_quads_in_charts(coarse, quads);
+  std::vector<std::array<Vec2, 4>> corner_uv = layout_quads_in_charts(coarse, quads, p.polygon);
   std::vector<int> face_chart = quads.face_coarse;
   for (int l = 0; l + 1 < p.levels; ++l) {
     const auto fv = h.faces(l);
@@ -467,6 +468,8 @@ NodeSpec make_resample_spec() {
                                 "coarser levels: least-squares fit of the refinement, or the vertex children"),
               ParamSpec::choice("weights", "mean-value", {"mean-value", "harmonic"},
                                 "interior parameterization weights (harmonic = cotangent clamped >= 0)"),
+              ParamSpec::choice("polygon", "arc-length", {"arc-length", "regular"},
+                                "chart polygon of each coarse face: corners spaced by the sides' arc lengths, or the regular k-gon"),
               ParamSpec::integer("relax", d.relax, 0, 1000,
                                  "Gauss-Seidel sweeps relaxing the finest vertices inside their charts (0 = none)"),
               ParamSpec::integer("threads", d.threads, 0, 256, "0 = all cores; does not change results").no_effect()};
@@ -477,6 +480,7 @@ NodeSpec make_resample_spec() {
     p.weights = ps.get_string("weights") == "harmonic" ? ParamWeights::Harmonic : ParamWeights::MeanValue;
     p.threads = int(ps.get_int("threads"));
     p.relax = int(ps.get_int("relax"));
+    p.polygon = ps.get_string("polygon") == "regular" ? ChartPolygon::Regular : ChartPolygon::ArcLength;
     auto r = resample(in.get<TriMesh>("mesh"), in.get<Partition>("partition"), in.get<PolyMesh>("coarse"),
                       in.get<QuadMesh>("quads"), p);
     ctx.log(std::to_string(r.surface.levels.size()) + " levels, finest " +

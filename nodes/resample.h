@@ -24,6 +24,7 @@ struct ResampleParams {
   int levels = 4;                                       // L, number of levels M_H0 .. M_H(L-1), [1, 8]
   AnalysisMethod analysis = AnalysisMethod::LeastSquares;  // how coarser levels are derived
   ParamWeights weights = ParamWeights::MeanValue;       // interior parameterization weights
+  ChartPolygon polygon = ChartPolygon::ArcLength;       // chart polygons (arc-length | regular)
   int relax = 0;   // Gauss-Seidel sweeps relaxing the finest vertices in their charts, [0, 1000]
   int threads = 0;                                      // 0 = all cores; does not change results
 };
@@ -38,7 +39,8 @@ ResampleResult resample(const TriMesh& mesh, const Partition& partition, const P
 
 //! Chart positions of the M_H0 face corners: uv[f][j] is corner j of quad f in the k-gon of
 //! coarse face quads.face_coarse[f] (see the header comment). Exposed for tests.
-std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& coarse, const QuadMesh& quads);
+std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& coarse, const QuadMesh& quads,
+                                                        ChartPolygon polygon = ChartPolygon::ArcLength);
 
 //! A level of the surface as a triangle mesh (each quad split along its shorter diagonal),
 //! with the level's colors when the surface has them.

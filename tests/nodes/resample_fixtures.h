@@ -138,7 +138,9 @@ inline TriMesh load_obj(const std::string& name) {
 }
 
 // an open disk-like mesh as one region with 4 corners at equal arc length on its boundary
-inline Domain single_region(TriMesh mesh) {
+// `fractions`: where the coarse corners sit along the boundary loop (fractions of its length,
+// increasing in [0, 1)); the default is 4 evenly spaced corners
+inline Domain single_region(TriMesh mesh, const std::vector<double>& fractions = {0.0, 0.25, 0.5, 0.75}) {
   Domain d;
   d.mesh = std::move(mesh);
   OMesh& m = d.mesh.mesh;
@@ -166,23 +168,28 @@ inline Domain single_region(TriMesh mesh) {
   std::vector<double> s(loop.size() + 1, 0);
   for (std::size_t i = 0; i < loop.size(); ++i)
     s[i + 1] = s[i] + (d.mesh.point(loop[(i + 1) % loop.size()]) - d.mesh.point(loop[i])).norm();
-  std::array<std::size_t, 4> ci{};
-  for (int k = 0; k < 4; ++k)
-    ci[k] = std::lower_bound(s.begin(), s.end(), s.back() * k / 4.0) - s.begin();
-  for (int k = 0; k < 4; ++k) {
+  const int nc = int(fractions.size());
+  std::vector<std::size_t> ci(nc);
+  for (int k = 0; k < nc; ++k)
+    ci[k] = std::lower_bound(s.begin(), s.end(), s.back() * fractions[k]) - s.begin();
+  std::vector<int> face, face_edges;
+  for (int k = 0; k < nc; ++k) {
     d.coarse.points.push_back(d.mesh.point(loop[ci[k]]));
     d.coarse.point_input_vertex.push_back(loop[ci[k]]);
     PolyMesh::Edge e;
-    e.v0 = k, e.v1 = (k + 1) % 4, e.boundary = true;
+    e.v0 = k, e.v1 = (k + 1) % nc, e.boundary = true;
     for (std::size_t i = ci[k];; ++i) {
       e.chain.push_back(loop[i % loop.size()]);
-      if (i % loop.size() == ci[(k + 1) % 4] && i != ci[k]) break;
+      if (i % loop.size() == ci[(k + 1) % nc] && i != ci[k]) break;
     }
+    for (int v : e.chain) e.chain_points.push_back(d.mesh.point(v));
     d.coarse.edges.push_back(e);
+    face.push_back(k);
+    face_edges.push_back(k);
   }
-  d.coarse.faces = {{0, 1, 2, 3}};
+  d.coarse.faces = {face};
   d.coarse.face_region = {0};
-  d.coarse.face_edges = {{0, 1, 2, 3}};
+  d.coarse.face_edges = {face_edges};
   d.quads = quads_from_coarse(d.coarse);
   return d;
 }

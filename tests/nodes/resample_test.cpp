@@ -135,6 +135,51 @@ TEST(Resample, OpenBustKeepsItsBoundary) {
   std::printf("bust L=5 as one region: input -> finest %.3g %% of the bbox diagonal\n", 100 * testing::one_sided_distance(d.mesh, fin, false) / diag(d.mesh));
 }
 
+// A curved open disk as one 16-sided region whose corners crowd one end of the boundary (12
+// short sides, 4 long ones): the regular 16-gon gives each side 1/16 of the chart, so the
+// short sides' end is stretched over most of the chart and the finest quads elsewhere grow;
+// spacing the chart corners by arc length removes most of that (issue 5, bunny Hausdorff max).
+TEST(Resample, ArcLengthChartPolygonBeatsTheRegularOneOnUnevenSides) {
+  const int n = 48;
+  std::vector<Vec3> pts;
+  std::vector<std::array<int, 3>> tris;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      // the square grid squeezed onto the unit disk (a smooth boundary: chord errors along
+      // the boundary stay small and the same for both polygons)
+      const double u = -1 + 2.0 * i / n, w = -1 + 2.0 * j / n;
+      const double x = u * std::sqrt(1 - w * w / 2), y = w * std::sqrt(1 - u * u / 2);
+      pts.emplace_back(x, y, 0.3 * (x * x + y * y) + 0.05 * std::sin(8 * x) * std::cos(7 * y));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 2, e = a + n + 1;
+      tris.push_back({a, b, c});
+      tris.push_back({a, c, e});
+    }
+  std::vector<double> fractions;  // 12 sides of 2 % of the boundary, then 4 of 19 %
+  for (int k = 0; k < 12; ++k) fractions.push_back(0.02 * k);
+  for (int k = 0; k < 4; ++k) fractions.push_back(0.24 + 0.19 * k);
+  auto d = testing::single_region(testing::trimesh_from(pts, tris), fractions);
+  ASSERT_EQ(d.coarse.faces[0].size(), 16u);
+  const TriangleSoup a = soup_from_mesh(d.mesh.mesh);
+  HausdorffParams hp;
+  hp.samples = 100000;
+  double err[2];
+  for (int m = 0; m < 2; ++m) {
+    ResampleParams p;
+    p.levels = 4;
+    p.polygon = m == 0 ? ChartPolygon::Regular : ChartPolygon::ArcLength;
+    auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+    const auto& fin = r.surface.levels.back();
+    const auto hd = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
+    err[m] = hd.max / hd.diag_a;
+  }
+  std::printf("uneven 16-gon L=4: Hausdorff max %.4f %% (regular k-gon) -> %.4f %% (arc-length) of the bbox diagonal\n",
+              100 * err[0], 100 * err[1]);
+  EXPECT_LT(err[1], 0.7 * err[0]);
+}
+
 // the whole shape path on a real scan: segmentation, M_B, M_H0 (other modules), resample
 TEST(Resample, SmallBunnyThroughThePipeline) {
   TriMesh mesh = read_mesh(std::string(PATINA_SOURCE_DIR) + "/data/bunny_small.obj");
