@@ -300,6 +300,16 @@ std::vector<Vec3> CatmarkHierarchy::subdivide(int level, const std::vector<Vec3>
 }
 
 Eigen::SparseMatrix<double> CatmarkHierarchy::refinement_matrix(int level) const {
+  std::vector<int> offs, cols;
+  std::vector<double> vals;
+  refinement_rows(level, offs, cols, vals);
+  const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> m(
+      num_vertices(level + 1), num_vertices(level), int(cols.size()), offs.data(), cols.data(), vals.data());
+  return Eigen::SparseMatrix<double>(m);
+}
+
+void CatmarkHierarchy::refinement_rows(int level, std::vector<int>& offs, std::vector<int>& cols,
+                                       std::vector<double>& vals) const {
   const int n0 = num_vertices(level), n1 = num_vertices(level + 1);
   std::vector<OsdRowRecorder> src(n0), dst(n1);
   std::vector<Eigen::Triplet<double>> trip;
@@ -310,8 +320,9 @@ Eigen::SparseMatrix<double> CatmarkHierarchy::refinement_matrix(int level) const
   OsdRowRecorder* d = dst.data();
   pr.Interpolate(level + 1, src.data(), d);
   // compressed rows straight from each child's recorded range (columns sorted, duplicates summed)
-  std::vector<int> offs(n1 + 1, 0), cols;
-  std::vector<double> vals;
+  offs.assign(n1 + 1, 0);
+  cols.clear();
+  vals.clear();
   cols.reserve(std::size_t(n1) * 9);
   vals.reserve(std::size_t(n1) * 9);
   std::vector<std::pair<int, double>> row;
@@ -325,9 +336,6 @@ Eigen::SparseMatrix<double> CatmarkHierarchy::refinement_matrix(int level) const
     }
     offs[r + 1] = int(cols.size());
   }
-  const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> m(n1, n0, int(cols.size()), offs.data(),
-                                                                         cols.data(), vals.data());
-  return Eigen::SparseMatrix<double>(m);
 }
 
 std::vector<Vec3> CatmarkHierarchy::limit(const std::vector<Vec3>& finest) const {
@@ -391,8 +399,14 @@ CatmarkHierarchy hierarchy_of(const MultiresSurface& s) {
 namespace {
 
 std::vector<Vec3> least_squares_coarsen(const CatmarkHierarchy& h, int level, const std::vector<Vec3>& fine) {
-  const Eigen::SparseMatrix<double> r = h.refinement_matrix(level);
-  const Eigen::SparseMatrix<double> rt = r.transpose();
+  // R's compressed rows are R^T's compressed columns: R^T is a free view, R one conversion
+  std::vector<int> offs, cols;
+  std::vector<double> vals;
+  h.refinement_rows(level, offs, cols, vals);
+  const int n0 = h.num_vertices(level), n1 = h.num_vertices(level + 1);
+  const Eigen::Map<const Eigen::SparseMatrix<double>> rt(n0, n1, int(cols.size()), offs.data(), cols.data(),
+                                                         vals.data());
+  const Eigen::SparseMatrix<double> r = rt.transpose();
   const Eigen::SparseMatrix<double> a = rt * r;
   Eigen::MatrixXd b(fine.size(), 3);
   for (std::size_t i = 0; i < fine.size(); ++i)

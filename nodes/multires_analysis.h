@@ -66,6 +66,8 @@ class CatmarkHierarchy {
   std::vector<Vec3> subdivide(int level, const std::vector<Vec3>& points) const;
   //! the refinement matrix R (#V(level+1) x #V(level)): subdivide(level, P) = R P
   Eigen::SparseMatrix<double> refinement_matrix(int level) const;
+  //! R in compressed rows: row r's columns cols[offs[r]..offs[r+1]) (sorted) and weights vals
+  void refinement_rows(int level, std::vector<int>& offs, std::vector<int>& cols, std::vector<double>& vals) const;
   //! limit positions of the last level's control points (OpenSubdiv PrimvarRefiner::Limit)
   std::vector<Vec3> limit(const std::vector<Vec3>& finest) const;
   //! detail frames of the level+1 vertices, each computed only from the level points its
