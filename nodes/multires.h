@@ -27,6 +27,9 @@ struct MultiresSurface : TypedValue<MultiresSurface> {
   //! empty, or per level the per-vertex colors (RGB in [0,1]); level_colors.back() ==
   //! finest_colors. Coarser levels take the color of their vertex's finest descendant.
   std::vector<std::vector<Vec3>> level_colors;
+  //! empty, or per level the per-vertex texture coordinates of the input (barycentric at each
+  //! finest vertex's input location; coarser levels take their vertex child's, like colors)
+  std::vector<std::vector<Vec2>> level_uvs;
 };
 
 //! Registers MultiresSurface (cache serialization) and its exporters: `.obj` (the finest
