@@ -21,7 +21,7 @@ namespace patina {
 namespace {
 
 static_assert(std::is_trivially_copyable_v<Vec3>);
-constexpr std::uint32_t kFormat = 1;
+constexpr std::uint32_t kFormat = 2;  // 2: + level_uvs (version 1 files still read)
 constexpr char kPmrMagic[8] = {'P', 'A', 'T', 'I', 'N', 'A', 'M', 'R'};
 
 void write_surface(const MultiresSurface& s, BinaryWriter& w) {
@@ -37,12 +37,14 @@ void write_surface(const MultiresSurface& s, BinaryWriter& w) {
   w.vec(s.finest_colors);
   w.u64(s.level_colors.size());
   for (const auto& c : s.level_colors) w.vec(c);
+  w.u64(s.level_uvs.size());
+  for (const auto& u : s.level_uvs) w.vec(u);
 }
 
 std::shared_ptr<MultiresSurface> read_surface(BinaryReader& r) {
   const std::uint32_t fmt = r.u32();
-  if (fmt != kFormat)
-    throw IoError("MultiresSurface: unknown format version " + std::to_string(fmt) + " (expected " +
+  if (fmt != kFormat && fmt != 1)
+    throw IoError("MultiresSurface: unknown format version " + std::to_string(fmt) + " (expected 1 or " +
                   std::to_string(kFormat) + ")");
   auto s = std::make_shared<MultiresSurface>();
   const auto nl = r.u64();
@@ -62,6 +64,12 @@ std::shared_ptr<MultiresSurface> read_surface(BinaryReader& r) {
   if (nc > 64) throw IoError("MultiresSurface: corrupt data (" + std::to_string(nc) + " color levels)");
   s->level_colors.resize(nc);
   for (auto& c : s->level_colors) c = r.vec<Vec3>();
+  if (fmt >= 2) {
+    const auto nu = r.u64();
+    if (nu > 64) throw IoError("MultiresSurface: corrupt data (" + std::to_string(nu) + " UV levels)");
+    s->level_uvs.resize(nu);
+    for (auto& u : s->level_uvs) u = r.vec<Vec2>();
+  }
   // cross-checks so a damaged file is rejected here rather than crashing a node later
   for (std::size_t l = 0; l < s->levels.size(); ++l)
     for (const auto& f : s->levels[l].faces)
@@ -135,7 +143,20 @@ void write_level_obj(const MultiresSurface& s, int level, const std::string& pat
     }
     f << buf;
   }
-  for (const auto& q : lv.faces) f << "f " << q[0] + 1 << ' ' << q[1] + 1 << ' ' << q[2] + 1 << ' ' << q[3] + 1 << '\n';
+  const bool uvs = level < int(s.level_uvs.size()) && s.level_uvs[level].size() == lv.points.size();
+  if (uvs)
+    for (const auto& u : s.level_uvs[level]) {
+      std::snprintf(buf, sizeof buf, "vt %.17g %.17g\n", u[0], u[1]);
+      f << buf;
+    }
+  for (const auto& q : lv.faces) {
+    f << 'f';
+    for (int v : q) {
+      f << ' ' << v + 1;
+      if (uvs) f << '/' << v + 1;
+    }
+    f << '\n';
+  }
   for (const auto& c : creases) f << "t crease 2/1/0 " << c[0] << ' ' << c[1] << " 10\n";
   for (const auto& c : creases) f << "# crease " << c[0] + 1 << ' ' << c[1] + 1 << '\n';
   if (!f) throw IoError(path + ": write failed");

@@ -327,6 +327,11 @@ TriMesh level_trimesh(const MultiresSurface& s, int level) {
   t.mesh.update_face_normals();
   if (level < int(s.level_colors.size()) && s.level_colors[level].size() == lv.points.size())
     t.vertex_colors = s.level_colors[level];
+  if (level < int(s.level_uvs.size()) && s.level_uvs[level].size() == lv.points.size()) {
+    t.corner_uvs.reserve(3 * t.mesh.n_faces());
+    for (int f = 0; f < int(t.mesh.n_faces()); ++f)
+      for (int v : t.face_vertices(f)) t.corner_uvs.push_back(s.level_uvs[level][v]);
+  }
   t.source_name = "multires level " + std::to_string(level);
   return t;
 }
@@ -429,8 +434,58 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
       finest_colors[v] = col;
     }
 
+  // texture coordinates: barycentric in the input face the vertex lands in (for a vertex on a
+  // side chain, the face of its chart's region along that chain edge / at that corner)
+  const bool uvs = mesh.num_faces() > 0 && mesh.corner_uvs.size() == 3 * mesh.num_faces();
+  std::vector<Vec2> finest_uvs(uvs ? nv : 0);
+  if (uvs) {
+    auto corner_uv_of = [&](int f, int v) {
+      const auto fv = mesh.face_vertices(f);
+      for (int k = 0; k < 3; ++k)
+        if (fv[k] == v) return mesh.corner_uvs[3 * std::size_t(f) + k];
+      return mesh.corner_uvs[3 * std::size_t(f)];
+    };
+    tbb::parallel_for(tbb::blocked_range<int>(0, nv, 1024), [&](const auto& range) {
+      for (int v = range.begin(); v < range.end(); ++v) {
+        const SurfacePoint& sp = where[v];
+        const RegionChart& ch = charts[vchart[v]];
+        int f = -1;
+        if (sp.tri >= 0) {
+          f = ch.faces[sp.tri];
+        } else {
+          const auto a = OMesh::VertexHandle(sp.v[0]), b = OMesh::VertexHandle(sp.v[1]);
+          if (sp.v[0] != sp.v[1] && sp.b[1] > 0) {
+            const auto he = mesh.mesh.find_halfedge(a, b);
+            for (auto hh : {he, he.is_valid() ? mesh.mesh.opposite_halfedge_handle(he) : he})
+              if (hh.is_valid() && f < 0) {
+                const auto fh = mesh.mesh.face_handle(hh);
+                if (fh.is_valid() && part.labels[fh.idx()] == ch.region) f = fh.idx();
+              }
+          }
+          if (f < 0)
+            for (auto fh : mesh.mesh.vf_range(a))
+              if (part.labels[fh.idx()] == ch.region && (f < 0 || fh.idx() < f)) f = fh.idx();
+        }
+        Vec2 u(0, 0);
+        if (f >= 0)
+          for (int j = 0; j < 3; ++j)
+            if (sp.b[j] != 0) u += corner_uv_of(f, sp.v[j]) * sp.b[j];
+        finest_uvs[v] = u;
+      }
+    });
+  }
+
   ResampleResult r;
   r.surface = analyze(h, finest, quads.faces, quads.creases, p.analysis);
+  if (uvs) {
+    r.surface.level_uvs.resize(p.levels);
+    r.surface.level_uvs[last] = finest_uvs;
+    for (int l = last - 1; l >= 0; --l) {
+      const auto child = h.vertex_children(l);
+      r.surface.level_uvs[l].resize(child.size());
+      for (std::size_t v = 0; v < child.size(); ++v) r.surface.level_uvs[l][v] = r.surface.level_uvs[l + 1][child[v]];
+    }
+  }
   if (colors) {
     r.surface.level_colors.resize(p.levels);
     r.surface.level_colors[last] = finest_colors;
@@ -443,6 +498,7 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
   }
   r.finest = level_trimesh(r.surface, last);
   r.finest.source_name = mesh.source_name;
+  if (uvs) r.finest.texture = mesh.texture, r.finest.texture_name = mesh.texture_name;
   return r;
 }
 

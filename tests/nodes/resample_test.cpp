@@ -180,6 +180,57 @@ TEST(Resample, ArcLengthChartPolygonBeatsTheRegularOneOnUnevenSides) {
   EXPECT_LT(err[1], 0.7 * err[0]);
 }
 
+// Texture coordinates of the input ride along to every level: with UVs that are a linear
+// function of the position (u, v) = (x + 2, 3 y), the barycentric UV at each finest vertex's
+// input location is exactly that function of the finest vertex itself, on seams and corners too.
+TEST(Resample, TextureCoordinatesAreCarriedToEveryLevel) {
+  const int n = 20;
+  std::vector<Vec3> pts;
+  std::vector<std::array<int, 3>> tris;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double x = -1 + 2.0 * i / n, y = -1 + 2.0 * j / n;
+      pts.emplace_back(x, y, 0.2 * std::sin(2 * x) * std::cos(3 * y));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 2, e = a + n + 1;
+      tris.push_back({a, b, c});
+      tris.push_back({a, c, e});
+    }
+  auto d = testing::single_region(testing::trimesh_from(pts, tris), {0.0, 0.2, 0.45, 0.7, 0.85});
+  auto uv_of = [](const Vec3& p) { return Vec2(p[0] + 2, 3 * p[1]); };
+  for (int f = 0; f < int(d.mesh.num_faces()); ++f)
+    for (int v : d.mesh.face_vertices(f)) d.mesh.corner_uvs.push_back(uv_of(d.mesh.point(v)));
+  ResampleParams p;
+  p.levels = 3;
+  auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  const auto& s = r.surface;
+  ASSERT_EQ(s.level_uvs.size(), s.levels.size());
+  const auto& fin = s.levels.back().points;
+  ASSERT_EQ(s.level_uvs.back().size(), fin.size());
+  for (std::size_t v = 0; v < fin.size(); ++v)
+    EXPECT_LT((s.level_uvs.back()[v] - uv_of(fin[v])).norm(), 1e-12) << v;
+  const auto h = hierarchy_of(s);
+  for (int l = 0; l + 1 < int(s.levels.size()); ++l) {
+    const auto child = h.vertex_children(l);
+    ASSERT_EQ(s.level_uvs[l].size(), s.levels[l].points.size());
+    for (std::size_t v = 0; v < child.size(); ++v) EXPECT_EQ(s.level_uvs[l][v], s.level_uvs[l + 1][child[v]]);
+  }
+  // the finest triangle mesh carries them per corner
+  ASSERT_EQ(r.finest.corner_uvs.size(), 3 * r.finest.num_faces());
+  for (int f = 0; f < int(r.finest.num_faces()); ++f) {
+    const auto fv = r.finest.face_vertices(f);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(r.finest.corner_uvs[3 * f + k], s.level_uvs.back()[fv[k]]);
+  }
+  // and the hierarchy file keeps them
+  const std::string path = ::testing::TempDir() + "/uvs.pmr";
+  write_pmr(s, path);
+  const MultiresSurface back = read_pmr(path);
+  ASSERT_EQ(back.level_uvs.size(), s.level_uvs.size());
+  for (std::size_t l = 0; l < s.level_uvs.size(); ++l) EXPECT_EQ(back.level_uvs[l], s.level_uvs[l]);
+}
+
 // the whole shape path on a real scan: segmentation, M_B, M_H0 (other modules), resample
 TEST(Resample, SmallBunnyThroughThePipeline) {
   TriMesh mesh = read_mesh(std::string(PATINA_SOURCE_DIR) + "/data/bunny_small.obj");
