@@ -513,7 +513,7 @@ NodeSpec make_resample_spec() {
   s.version = 2;
   s.doc = "Catmull-Clark multiresolution surface over M_H0: regions parameterized over their coarse polygons, "
           "finest level placed on the input, analysis into levels + detail vectors";
-  s.inputs = {{"mesh", "TriMesh", "the input surface (its vertex colors are carried to every level)"},
+  s.inputs = {{"mesh", "TriMesh", "the input surface (its vertex colors and texture coordinates are carried to every level)"},
               {"partition", "Partition", "P_S, the regions of the coarse faces"},
               {"coarse", "PolyMesh", "M_B with its edge chains"},
               {"quads", "QuadMesh", "M_H0 with face_coarse (and creases)"}};
