@@ -89,6 +89,37 @@ TEST(Resample, CubeSphereL4) {
   EXPECT_EQ(s.level_colors[0].size(), s.levels[0].points.size());
 }
 
+// the optional in-chart relaxation moves interior finest vertices along the input (they stay on
+// it), never the chart borders, and gives bit-identical results on 1 and 2 threads
+TEST(Resample, RelaxationStaysOnTheInputAndIsDeterministic) {
+  auto d = cube_sphere(16, 0.08);
+  ResampleParams p;
+  p.levels = 3;
+  const auto plain = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  p.relax = 5;
+  p.threads = 1;
+  const auto one = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  p.threads = 2;
+  const auto two = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  for (std::size_t l = 0; l < one.surface.levels.size(); ++l) {
+    ASSERT_EQ(one.surface.levels[l].points.size(), two.surface.levels[l].points.size());
+    for (std::size_t v = 0; v < one.surface.levels[l].points.size(); ++v)
+      ASSERT_EQ(one.surface.levels[l].points[v], two.surface.levels[l].points[v]) << l << " " << v;
+    for (std::size_t v = 0; v < one.surface.details[l].size(); ++v)
+      ASSERT_EQ(one.surface.details[l][v], two.surface.details[l][v]) << l << " " << v;
+  }
+  EXPECT_LT(testing::one_sided_distance(one.finest, d.mesh, false), 1e-9 * diag(d.mesh));
+  const auto& a = plain.surface.levels.back().points;
+  const auto& b = one.surface.levels.back().points;
+  int moved = 0;
+  for (std::size_t v = 0; v < a.size(); ++v) moved += (a[v] - b[v]).norm() > 1e-9;
+  EXPECT_GT(moved, 0);
+  // M_B's corners (the first 8 M_H0 vertices' descendants) and every chain point stay put
+  auto h = hierarchy_of(one.surface);
+  auto c0 = h.vertex_children(0), c1 = h.vertex_children(1);
+  for (int v = 0; v < 8; ++v) EXPECT_EQ(a[c1[c0[v]]], b[c1[c0[v]]]);
+}
+
 TEST(Resample, FinestPointsOnCoarseEdgesLieOnTheChains) {
   auto d = cube_sphere(10, 0.1);
   ResampleParams p;
