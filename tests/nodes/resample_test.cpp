@@ -29,12 +29,21 @@ TEST(Resample, LayoutPutsCornersAndEdgePointsOnThePolygon) {
   auto d = cube_sphere(8, 0.1);
   auto uv = layout_quads_in_charts(d.coarse, d.quads);
   ASSERT_EQ(uv.size(), 24u);
+  // the four M_H0 quads of each coarse quad tile its chart polygon, each with positive area
+  std::vector<double> sum(d.coarse.faces.size(), 0.0);
   for (std::size_t f = 0; f < uv.size(); ++f) {
-    // each M_H0 quad of a quad coarse face is one quarter of the square chart: area 1/2
     const auto& c = uv[f];
     double a = 0;
     for (int j = 0; j < 4; ++j) a += c[j][0] * c[(j + 1) % 4][1] - c[j][1] * c[(j + 1) % 4][0];
-    EXPECT_NEAR(0.5 * a, 0.5, 1e-12);
+    EXPECT_GT(0.5 * a, 0.1);
+    sum[d.quads.face_coarse[f]] += 0.5 * a;
+  }
+  for (std::size_t cf = 0; cf < sum.size(); ++cf) {
+    const auto q = chart_polygon(d.coarse, int(cf));
+    double poly = 0;
+    for (std::size_t i = 0; i < q.size(); ++i)
+      poly += 0.5 * (q[i][0] * q[(i + 1) % q.size()][1] - q[i][1] * q[(i + 1) % q.size()][0]);
+    EXPECT_NEAR(sum[cf], poly, 1e-12);
   }
 }
 
@@ -78,6 +87,37 @@ TEST(Resample, CubeSphereL4) {
   EXPECT_LT(cerr, 1e-9);
   EXPECT_EQ(r.finest.vertex_colors.size(), r.finest.num_vertices());
   EXPECT_EQ(s.level_colors[0].size(), s.levels[0].points.size());
+}
+
+// the optional in-chart relaxation moves interior finest vertices along the input (they stay on
+// it), never the chart borders, and gives bit-identical results on 1 and 2 threads
+TEST(Resample, RelaxationStaysOnTheInputAndIsDeterministic) {
+  auto d = cube_sphere(16, 0.08);
+  ResampleParams p;
+  p.levels = 3;
+  const auto plain = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  p.relax = 5;
+  p.threads = 1;
+  const auto one = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  p.threads = 2;
+  const auto two = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  for (std::size_t l = 0; l < one.surface.levels.size(); ++l) {
+    ASSERT_EQ(one.surface.levels[l].points.size(), two.surface.levels[l].points.size());
+    for (std::size_t v = 0; v < one.surface.levels[l].points.size(); ++v)
+      ASSERT_EQ(one.surface.levels[l].points[v], two.surface.levels[l].points[v]) << l << " " << v;
+    for (std::size_t v = 0; v < one.surface.details[l].size(); ++v)
+      ASSERT_EQ(one.surface.details[l][v], two.surface.details[l][v]) << l << " " << v;
+  }
+  EXPECT_LT(testing::one_sided_distance(one.finest, d.mesh, false), 1e-9 * diag(d.mesh));
+  const auto& a = plain.surface.levels.back().points;
+  const auto& b = one.surface.levels.back().points;
+  int moved = 0;
+  for (std::size_t v = 0; v < a.size(); ++v) moved += (a[v] - b[v]).norm() > 1e-9;
+  EXPECT_GT(moved, 0);
+  // M_B's corners (the first 8 M_H0 vertices' descendants) and every chain point stay put
+  auto h = hierarchy_of(one.surface);
+  auto c0 = h.vertex_children(0), c1 = h.vertex_children(1);
+  for (int v = 0; v < 8; ++v) EXPECT_EQ(a[c1[c0[v]]], b[c1[c0[v]]]);
 }
 
 TEST(Resample, FinestPointsOnCoarseEdgesLieOnTheChains) {
@@ -124,6 +164,102 @@ TEST(Resample, OpenBustKeepsItsBoundary) {
   EXPECT_EQ(nb, 4 * 32);
   EXPECT_LT(testing::one_sided_distance(fin, d.mesh, false), 1e-9 * diag(d.mesh));
   std::printf("bust L=5 as one region: input -> finest %.3g %% of the bbox diagonal\n", 100 * testing::one_sided_distance(d.mesh, fin, false) / diag(d.mesh));
+}
+
+// A curved open disk as one 16-sided region whose corners crowd one end of the boundary (12
+// short sides, 4 long ones): the regular 16-gon gives each side 1/16 of the chart, so the
+// short sides' end is stretched over most of the chart and the finest quads elsewhere grow;
+// spacing the chart corners by arc length removes most of that (issue 5, bunny Hausdorff max).
+TEST(Resample, ArcLengthChartPolygonBeatsTheRegularOneOnUnevenSides) {
+  const int n = 48;
+  std::vector<Vec3> pts;
+  std::vector<std::array<int, 3>> tris;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      // the square grid squeezed onto the unit disk (a smooth boundary: chord errors along
+      // the boundary stay small and the same for both polygons)
+      const double u = -1 + 2.0 * i / n, w = -1 + 2.0 * j / n;
+      const double x = u * std::sqrt(1 - w * w / 2), y = w * std::sqrt(1 - u * u / 2);
+      pts.emplace_back(x, y, 0.3 * (x * x + y * y) + 0.05 * std::sin(8 * x) * std::cos(7 * y));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 2, e = a + n + 1;
+      tris.push_back({a, b, c});
+      tris.push_back({a, c, e});
+    }
+  std::vector<double> fractions;  // 12 sides of 2 % of the boundary, then 4 of 19 %
+  for (int k = 0; k < 12; ++k) fractions.push_back(0.02 * k);
+  for (int k = 0; k < 4; ++k) fractions.push_back(0.24 + 0.19 * k);
+  auto d = testing::single_region(testing::trimesh_from(pts, tris), fractions);
+  ASSERT_EQ(d.coarse.faces[0].size(), 16u);
+  const TriangleSoup a = soup_from_mesh(d.mesh.mesh);
+  HausdorffParams hp;
+  hp.samples = 100000;
+  double err[2];
+  for (int m = 0; m < 2; ++m) {
+    ResampleParams p;
+    p.levels = 4;
+    p.polygon = m == 0 ? ChartPolygon::Regular : ChartPolygon::ArcLength;
+    auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+    const auto& fin = r.surface.levels.back();
+    const auto hd = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
+    err[m] = hd.max / hd.diag_a;
+  }
+  std::printf("uneven 16-gon L=4: Hausdorff max %.4f %% (regular k-gon) -> %.4f %% (arc-length) of the bbox diagonal\n",
+              100 * err[0], 100 * err[1]);
+  EXPECT_LT(err[1], 0.7 * err[0]);
+}
+
+// Texture coordinates of the input ride along to every level: with UVs that are a linear
+// function of the position (u, v) = (x + 2, 3 y), the barycentric UV at each finest vertex's
+// input location is exactly that function of the finest vertex itself, on seams and corners too.
+TEST(Resample, TextureCoordinatesAreCarriedToEveryLevel) {
+  const int n = 20;
+  std::vector<Vec3> pts;
+  std::vector<std::array<int, 3>> tris;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double x = -1 + 2.0 * i / n, y = -1 + 2.0 * j / n;
+      pts.emplace_back(x, y, 0.2 * std::sin(2 * x) * std::cos(3 * y));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 2, e = a + n + 1;
+      tris.push_back({a, b, c});
+      tris.push_back({a, c, e});
+    }
+  auto d = testing::single_region(testing::trimesh_from(pts, tris), {0.0, 0.2, 0.45, 0.7, 0.85});
+  auto uv_of = [](const Vec3& p) { return Vec2(p[0] + 2, 3 * p[1]); };
+  for (int f = 0; f < int(d.mesh.num_faces()); ++f)
+    for (int v : d.mesh.face_vertices(f)) d.mesh.corner_uvs.push_back(uv_of(d.mesh.point(v)));
+  ResampleParams p;
+  p.levels = 3;
+  auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  const auto& s = r.surface;
+  ASSERT_EQ(s.level_uvs.size(), s.levels.size());
+  const auto& fin = s.levels.back().points;
+  ASSERT_EQ(s.level_uvs.back().size(), fin.size());
+  for (std::size_t v = 0; v < fin.size(); ++v)
+    EXPECT_LT((s.level_uvs.back()[v] - uv_of(fin[v])).norm(), 1e-12) << v;
+  const auto h = hierarchy_of(s);
+  for (int l = 0; l + 1 < int(s.levels.size()); ++l) {
+    const auto child = h.vertex_children(l);
+    ASSERT_EQ(s.level_uvs[l].size(), s.levels[l].points.size());
+    for (std::size_t v = 0; v < child.size(); ++v) EXPECT_EQ(s.level_uvs[l][v], s.level_uvs[l + 1][child[v]]);
+  }
+  // the finest triangle mesh carries them per corner
+  ASSERT_EQ(r.finest.corner_uvs.size(), 3 * r.finest.num_faces());
+  for (int f = 0; f < int(r.finest.num_faces()); ++f) {
+    const auto fv = r.finest.face_vertices(f);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(r.finest.corner_uvs[3 * f + k], s.level_uvs.back()[fv[k]]);
+  }
+  // and the hierarchy file keeps them
+  const std::string path = ::testing::TempDir() + "/uvs.pmr";
+  write_pmr(s, path);
+  const MultiresSurface back = read_pmr(path);
+  ASSERT_EQ(back.level_uvs.size(), s.level_uvs.size());
+  for (std::size_t l = 0; l < s.level_uvs.size(); ++l) EXPECT_EQ(back.level_uvs[l], s.level_uvs[l]);
 }
 
 // the whole shape path on a real scan: segmentation, M_B, M_H0 (other modules), resample
