@@ -173,6 +173,27 @@ RegionStatus evaluate(const Setup& c, const Lab& lab, int r, const int* fb, cons
       }
       if (is_corner) corner.push_back(i);
     }
+    // A region enclosed by constraints (every boundary edge a constraint or the mesh
+    // boundary: typically one or two faces inside a pocket of detected feature edges) can be
+    // neither merged nor usefully split. With two corners it is judged on the polygon extract
+    // builds for it (docs/domain.md, inserted corners, rule 3): a third corner on the chain
+    // with more edges, at its vertex farthest from both ends.
+    if (corner.size() == 2 &&
+        std::all_of(loop.begin(), loop.end(), [&](int h) { return bh[h].cut || bh[h].side < 0; })) {
+      auto P = [&](int i) { return c.mesh.point(OMesh::VertexHandle(bh[loop[i % n]].from)); };
+      const int a = corner[0], b = corner[1];
+      const int lo = b - a >= n - (b - a) ? a : b, hi = lo == a ? b : a + n;  // the longer chain
+      int best = -1;
+      double best_d = -1;
+      for (int i = lo + 1; i < hi; ++i) {
+        const double d = std::min((P(i) - P(lo)).norm(), (P(i) - P(hi)).norm());
+        if (d > best_d) best_d = d, best = i % n;
+      }
+      if (best >= 0) {
+        corner.push_back(best);
+        std::sort(corner.begin(), corner.end());
+      }
+    }
     ncorners = int(corner.size());
     if (ncorners < 3) {
       fail(st.r3, "R3: " + std::to_string(ncorners) + " corners");

@@ -131,6 +131,7 @@ NodeSpec cleanup_spec() {
   const CleanupParams d;
   NodeSpec s;
   s.type = "cleanup";
+  s.version = 2;  // 2: enclosed two-corner regions judged on extract's polygon
   s.doc = "split regions until each is a height field (R1), a disk (R2) with a convex coarse polygon (R3)";
   s.inputs = {in("mesh", "TriMesh", "input mesh"), in("partition", "Partition", "P_S"),
               in("constraints", "Constraints", "clip boundaries", true)};

@@ -86,12 +86,17 @@ TEST_P(Segmentation, InvariantsHold) {
 }
 
 INSTANTIATE_TEST_SUITE_P(RealMeshes, Segmentation,
+                         // and as graphs/shape.yaml runs them: with detect-features (45 degrees,
+                         // mesh boundaries as constraints)
                          ::testing::Values(Case{"bunny_closed.obj", false}, Case{"bun_zipper.ply", false},
                                            Case{"fandisk.obj", true}, Case{"demosthenes_lowres.obj", false},
-                                           Case{"spot_triangulated.obj", false}),
+                                           Case{"spot_triangulated.obj", false}, Case{"bunny_closed.obj", true},
+                                           Case{"bun_zipper.ply", true}, Case{"demosthenes_lowres.obj", true},
+                                           Case{"spot_triangulated.obj", true}),
                          [](const auto& info) {
                            std::string s = info.param.file;
-                           return s.substr(0, s.find('.'));
+                           s = s.substr(0, s.find('.'));
+                           return info.param.features && s != "fandisk" ? s + "_features" : s;
                          });
 
 TEST(Segmentation, BunnyCountsAndFandiskThreads) {
