@@ -51,10 +51,7 @@ Inputs prepare(int loop_steps) {
   const Partition pn = normal_cvt(x.mesh, n, &c);
   const Generators g = sample_regions(x.mesh, pn, &c);
   const Partition ps = spatial_cvt(x.mesh, g, pn, &c);
-  CleanupParams cp;
-  cp.plane_tol_rel = 0.08;
-  cp.convex_tol_deg = 45;
-  x.partition = cleanup(x.mesh, ps, &c, cp).partition;
+  x.partition = cleanup(x.mesh, ps, &c, CleanupParams{}).partition;  // shape.yaml: the defaults
   x.coarse = extract_coarse_mesh(x.mesh, x.partition, &c);
   x.quads = quadrangulate(x.coarse);
   return x;
