@@ -1,3 +1,5 @@
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include <set>
@@ -6,6 +8,7 @@
 #include "nodes/normal_cvt.h"
 #include "nodes/sample_regions.h"
 #include "nodes/spatial_cvt.h"
+#include "tests/fixtures/meshes.h"
 #include "tests/fixtures/partition_checks.h"
 
 using namespace patina;
@@ -180,4 +183,40 @@ TEST(Cleanup, RejectsBadParameters) {
   }
   p.labels[0] = 5;
   EXPECT_THROW(cleanup(m, p, nullptr), InvalidInput);
+}
+
+// A triangle enclosed by constraint edges with two corners (two of its three neighbours are
+// one region) cannot be merged or split; R3 judges it on the polygon extract builds, with a
+// third corner inserted on its longer chain. The test-side checker implements that rule on
+// its own: without the constraints the same triangle fails with "only 2 corners".
+TEST(CleanupRules, EnclosedTwoCornerTriangleIsJudgedOnExtractsPolygon) {
+  const patina::TriMesh m = patina::fixtures::flat_grid(4, 4);
+  // square (1,1) is faces 10 and 11; face 10 = (1,1),(2,1),(2,2) per the fixture's diagonal
+  const auto vid = [](int i, int j) { return j * 5 + i; };
+  std::set<int> tv;
+  for (auto v : m.mesh.fv_range(OMesh::FaceHandle(10))) tv.insert(v.idx());
+  ASSERT_EQ(tv, (std::set<int>{vid(1, 1), vid(2, 1), vid(2, 2)}));
+  patina::Partition p;
+  p.labels.assign(m.mesh.n_faces(), 1);  // A: everything else
+  p.labels[10] = 0;                      // T
+  p.labels[11] = 2;                      // B: across T's diagonal
+  p.num_regions = 3;
+  patina::Constraints c;
+  for (auto [a, b] : {std::pair{vid(1, 1), vid(2, 1)}, std::pair{vid(2, 1), vid(2, 2)}, std::pair{vid(1, 1), vid(2, 2)}})
+    c.edges.push_back({std::min(a, b), std::max(a, b), patina::Constraints::Tag::User});
+  std::sort(c.edges.begin(), c.edges.end(),
+            [](const auto& x, const auto& y) { return std::pair{x.v0, x.v1} < std::pair{y.v0, y.v1}; });
+  patina::test::RegionRules rules;
+  auto mentions_t = [](const std::vector<std::string>& fails) {
+    for (const auto& f : fails)
+      if (f.rfind("region 0:", 0) == 0) return true;
+    return false;
+  };
+  const auto without = patina::test::check_R3(m, p, nullptr, rules);
+  ASSERT_TRUE(mentions_t(without)) << "T has two corners and free edges: it must fail";
+  bool two_corners = false;
+  for (const auto& f : without) two_corners |= f == "region 0: R3 only 2 corners";
+  EXPECT_TRUE(two_corners);
+  const auto with = patina::test::check_R3(m, p, &c, rules);
+  EXPECT_FALSE(mentions_t(with)) << (with.empty() ? "" : with.front());
 }
