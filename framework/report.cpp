@@ -44,8 +44,7 @@ json report_json(const Graph& graph, const RunReport& run) {
     for (const auto& [port, v] : outs)
       if (v && v->type_name() == Metrics::kTypeName) {
         const auto& m = value_as<Metrics>(*v).data;
-        if (outs.size() == 1) j["metrics"][id] = m;
-        else j["metrics"][id + "." + port] = m;
+        j["metrics"][id + "." + port] = m;  // always NODE.PORT: a hit may hold only its Metrics
       }
   return j;
 }

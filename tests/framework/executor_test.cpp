@@ -236,7 +236,20 @@ TEST_F(Exec, ReportJsonHasInputsNodesAndMetrics) {
   EXPECT_EQ(j["inputs"][0]["name"], "f");
   EXPECT_EQ(j["inputs"][0]["hash"].get<std::string>().size(), 32u);
   EXPECT_EQ(j["nodes"][0]["cache"], "miss");
-  EXPECT_EQ(j["metrics"]["m"]["value"], 3.0);
+  EXPECT_EQ(j["metrics"]["m.metrics"]["value"], 3.0);
+  // A hit decoded for the report alone holds only its Metrics; its entry must keep the
+  // NODE.PORT name the miss gave it (a node with two outputs, one of them Metrics).
+  Graph g2 = load("inputs:\n  f: x.txt\nnodes:\n  n: {type: file-bytes, in: {file: inputs.f}}\n"
+                  "  p: {type: measure-pass, in: {in: n.n}}\n");
+  auto miss = run(g2, cache);
+  ASSERT_EQ(miss.nodes.back().status, NodeStatus::Miss);
+  const auto jm = report_json(g2, miss)["metrics"];
+  EXPECT_EQ(jm["p.metrics"]["value"], 3.0) << jm.dump();
+  ExecOptions only;
+  only.metrics_only_for_reports = true;
+  auto hit = run(g2, cache, only);
+  ASSERT_EQ(hit.nodes.back().status, NodeStatus::Hit);
+  EXPECT_EQ(report_json(g2, hit)["metrics"], jm);
   write_reports(dir / "out", g, r);
   std::ifstream html(dir / "out" / "report.html");
   std::string text((std::istreambuf_iterator<char>(html)), {});
@@ -268,7 +281,7 @@ sweep:
   ASSERT_EQ(res.rows.size(), 6u);
   EXPECT_EQ(res.rows[5]["s.factor"], 3.0);
   EXPECT_EQ(res.rows[5]["inputs.f"], "two.txt");
-  EXPECT_EQ(res.rows[5]["m.value"], 6.0);
+  EXPECT_EQ(res.rows[5]["m.metrics.value"], 6.0);
   EXPECT_EQ(toy::runs("file-bytes"), 2);  // once per input
   EXPECT_EQ(toy::runs("scale"), 6);
   for (const auto& [id, miss, hit] : res.node_counts)
