@@ -98,6 +98,8 @@ sweep:
                  (tmp / "out").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("clean                     0        6"), std::string::npos) << r.err;
+  // and gives the same table from hits (Metrics decoded alone keep their NODE.PORT names)
+  EXPECT_EQ(read_text(tmp / "out/table.md"), table);
 }
 
 }  // namespace
