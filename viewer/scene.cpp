@@ -486,31 +486,6 @@ class Builder {
     a->GetProperty()->SetColor(1, 1, 1);
   }
 
-  static vtkSmartPointer<vtkPolyData> triangles_polydata(const std::vector<Vec3>& pts,
-                                                         const std::vector<std::array<int, 3>>& tris,
-                                                         const std::string& what) {
-    auto points = vtkSmartPointer<vtkPoints>::New();
-    points->SetDataTypeToDouble();
-    for (const auto& p : pts) points->InsertNextPoint(p[0], p[1], p[2]);
-    auto polys = vtkSmartPointer<vtkCellArray>::New();
-    for (std::size_t f = 0; f < tris.size(); ++f) {
-      vtkIdType ids[3];
-      for (int k = 0; k < 3; ++k) {
-        int v = tris[f][k];
-        if (v < 0 || static_cast<std::size_t>(v) >= pts.size()) {
-          throw InvalidInput("viewer: " + what + " triangle " + std::to_string(f) + " uses vertex " +
-                             std::to_string(v) + " of " + std::to_string(pts.size()));
-        }
-        ids[k] = v;
-      }
-      polys->InsertNextCell(3, ids);
-    }
-    auto pd = vtkSmartPointer<vtkPolyData>::New();
-    pd->SetPoints(points);
-    pd->SetPolys(polys);
-    return pd;
-  }
-
 #if PATINA_VIEWER_ERROR_FIELD
   void error_field(const ErrorField& e) {
     if (e.error.size() != e.points.size()) {

@@ -155,6 +155,27 @@ vtkSmartPointer<vtkPolyData> quads_polydata(const std::vector<Vec3>& pts,
   return pd;
 }
 
+vtkSmartPointer<vtkPolyData> triangles_polydata(const std::vector<Vec3>& pts, const std::vector<std::array<int, 3>>& tris,
+                                              const std::string& what) {
+  auto polys = vtkSmartPointer<vtkCellArray>::New();
+  for (std::size_t f = 0; f < tris.size(); ++f) {
+    vtkIdType ids[3];
+    for (int k = 0; k < 3; ++k) {
+      int v = tris[f][k];
+      if (v < 0 || static_cast<std::size_t>(v) >= pts.size()) {
+        throw InvalidInput("viewer: " + what + " triangle " + std::to_string(f) + " uses vertex " +
+                           std::to_string(v) + " of " + std::to_string(pts.size()));
+      }
+      ids[k] = v;
+    }
+    polys->InsertNextCell(3, ids);
+  }
+  auto pd = vtkSmartPointer<vtkPolyData>::New();
+  pd->SetPoints(make_points(pts));
+  pd->SetPolys(polys);
+  return pd;
+}
+
 const MultiresSurface::Level& select_level(const MultiresSurface& s, int level, int* index) {
   if (s.levels.empty()) throw InvalidInput("viewer: MultiresSurface has no levels");
   const int n = static_cast<int>(s.levels.size());
@@ -485,30 +506,10 @@ vtkSmartPointer<vtkPolyData> multires_export(const MultiresSurface& s, int level
   return pd;
 }
 
-vtkSmartPointer<vtkPolyData> triangles_export(const std::vector<Vec3>& pts, const std::vector<std::array<int, 3>>& tris,
-                                              const std::string& what) {
-  auto polys = vtkSmartPointer<vtkCellArray>::New();
-  for (std::size_t f = 0; f < tris.size(); ++f) {
-    vtkIdType ids[3];
-    for (int k = 0; k < 3; ++k) {
-      int v = tris[f][k];
-      if (v < 0 || static_cast<std::size_t>(v) >= pts.size()) {
-        throw InvalidInput("viewer: " + what + " triangle " + std::to_string(f) + " uses vertex " +
-                           std::to_string(v) + " of " + std::to_string(pts.size()));
-      }
-      ids[k] = v;
-    }
-    polys->InsertNextCell(3, ids);
-  }
-  auto pd = vtkSmartPointer<vtkPolyData>::New();
-  pd->SetPoints(make_points(pts));
-  pd->SetPolys(polys);
-  return pd;
-}
 
 #if PATINA_VIEWER_ERROR_FIELD
 vtkSmartPointer<vtkPolyData> error_field_export(const ErrorField& e) {
-  auto pd = triangles_export(e.points, e.triangles, "ErrorField");
+  auto pd = triangles_polydata(e.points, e.triangles, "ErrorField");
   check_size(e.error.size(), e.points.size(), "ErrorField error");
   pd->GetPointData()->AddArray(double_array("error", e.error));
   if (e.normalizer > 0) {
@@ -523,7 +524,7 @@ vtkSmartPointer<vtkPolyData> error_field_export(const ErrorField& e) {
 
 #if PATINA_VIEWER_ATLAS
 vtkSmartPointer<vtkPolyData> atlas_export(const Atlas& a) {
-  auto pd = triangles_export(a.points, a.faces, "Atlas");
+  auto pd = triangles_polydata(a.points, a.faces, "Atlas");
   check_size(a.corner_uvs.size(), 3 * a.faces.size(), "Atlas corner_uvs");
   check_size(a.face_chart.size(), a.faces.size(), "Atlas face_chart");
   auto uv = named<vtkDoubleArray>("corner_uv", 6, static_cast<vtkIdType>(a.faces.size()));

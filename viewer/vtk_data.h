@@ -25,6 +25,10 @@ vtkSmartPointer<vtkPolyData> mesh_polydata(const OMesh& mesh);
 vtkSmartPointer<vtkPolyData> quads_polydata(const std::vector<Vec3>& points,
                                             const std::vector<std::array<int, 4>>& quads,
                                             const std::string& what);
+//! points and triangles: cell i = triangle i
+vtkSmartPointer<vtkPolyData> triangles_polydata(const std::vector<Vec3>& points,
+                                                const std::vector<std::array<int, 3>>& triangles,
+                                                const std::string& what);
 //! the level the options select (-1 = finest), InvalidInput when out of range or empty
 const MultiresSurface::Level& select_level(const MultiresSurface& s, int level, int* index = nullptr);
 //! shape number of every quad (DESIGN.md section 4)
