@@ -4,7 +4,6 @@
 // Google Benchmark and not CGAL.
 //   ./build/cgal_vsa_compare [loop_steps=0]     # 0: bunny_closed, 2: ~1M faces
 #include <OpenMesh/Core/IO/MeshIO.hh>
-#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
@@ -18,7 +17,9 @@
 #include "nodes/normal_cvt.h"
 #include "nodes/partition_util.h"
 #include "nodes/sample_regions.h"
+#include "nodes/smooth_normals.h"
 #include "nodes/spatial_cvt.h"
+#include "bench/bench_meshes.h"
 
 using namespace patina;
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
@@ -29,39 +30,12 @@ double secs(std::chrono::steady_clock::time_point a) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
 }
 
-FaceField smooth(const TriMesh& m) {
-  const FaceGeometry g = face_geometry(m.mesh);
-  const FaceAdjacency a = face_adjacency(m.mesh, nullptr);
-  std::vector<Vec3> n = g.normal, next(n.size());
-  for (int it = 0; it < 10; ++it) {
-    for (int f = 0; f < a.num_faces; ++f) {
-      Vec3 s = g.area[f] * n[f];
-      for (int k = 0; k < 3; ++k)
-        if (a.nbr[3 * f + k] >= 0) s += g.area[a.nbr[3 * f + k]] * n[a.nbr[3 * f + k]];
-      next[f] = s.norm() > 0 ? s.normalized() : n[f];
-    }
-    n.swap(next);
-  }
-  FaceField ff;
-  ff.values = n;
-  return ff;
-}
 }  // namespace
 
 int main(int argc, char** argv) {
   const int steps = argc > 1 ? std::atoi(argv[1]) : 0;
-  TriMesh t;
-  OpenMesh::IO::Options opt;
-  if (!OpenMesh::IO::read_mesh(t.mesh, std::string(PATINA_SOURCE_DIR) + "/data/bunny_closed.obj", opt)) return 1;
-  if (steps > 0) {
-    OpenMesh::Subdivider::Uniform::LoopT<OMesh> loop;
-    loop.attach(t.mesh);
-    loop(steps);
-    loop.detach();
-  }
-  t.mesh.request_face_normals();
-  t.mesh.update_face_normals();
-  const FaceField normals = smooth(t);
+  const TriMesh t = bench::data_mesh("bunny_closed.obj", steps);
+  const FaceField normals = smooth_normals(t);
 
   auto t0 = std::chrono::steady_clock::now();
   const Partition pn = normal_cvt(t, normals, nullptr);

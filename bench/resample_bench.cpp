@@ -5,7 +5,6 @@
 //   ./build/resample_bench --benchmark_filter=Bunny
 //   ./build/resample_bench --benchmark_filter=Million   # peak_rss_MiB: the whole process
 #include <OpenMesh/Core/IO/MeshIO.hh>
-#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 #include <sys/resource.h>
 
 #include <benchmark/benchmark.h>
@@ -23,6 +22,7 @@
 #include "nodes/sample_regions.h"
 #include "nodes/smooth_normals.h"
 #include "nodes/spatial_cvt.h"
+#include "bench/bench_meshes.h"
 
 namespace {
 
@@ -37,14 +37,7 @@ struct Inputs {
 
 Inputs prepare(int loop_steps) {
   Inputs x;
-  x.mesh = read_mesh(std::string(PATINA_SOURCE_DIR) + "/data/bunny_closed.obj");
-  if (loop_steps > 0) {
-    OpenMesh::Subdivider::Uniform::LoopT<OMesh> loop;
-    loop.attach(x.mesh.mesh);
-    loop(loop_steps);
-    loop.detach();
-    x.mesh.mesh.update_face_normals();
-  }
+  x.mesh = bench::data_mesh("bunny_closed.obj", loop_steps);
   // the stages of graphs/shape.yaml with its parameters
   const FaceField n = smooth_normals(x.mesh);
   const Constraints c = detect_features(x.mesh, nullptr);

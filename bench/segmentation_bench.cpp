@@ -4,9 +4,6 @@
 //   ./build/segmentation_bench --benchmark_filter=Million   # peak RSS of the 1M run alone
 //   ./build/segmentation_bench --cleanup-variants    # cleanup's regions / failing per mesh and
 //                                                    # parameter variant (docs/segmentation.md)
-#include <OpenMesh/Core/IO/MeshIO.hh>
-#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
-
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -20,45 +17,13 @@
 #include "nodes/normal_cvt.h"
 #include "nodes/partition_util.h"
 #include "nodes/sample_regions.h"
+#include "nodes/smooth_normals.h"
 #include "nodes/spatial_cvt.h"
+#include "bench/bench_meshes.h"
 
 using namespace patina;
 
 namespace {
-
-TriMesh load(const std::string& name, int loop_steps) {
-  TriMesh t;
-  OpenMesh::IO::Options opt;
-  if (!OpenMesh::IO::read_mesh(t.mesh, std::string(PATINA_SOURCE_DIR) + "/data/" + name, opt)) std::abort();
-  if (loop_steps > 0) {
-    OpenMesh::Subdivider::Uniform::LoopT<OMesh> loop;
-    loop.attach(t.mesh);
-    loop(loop_steps);
-    loop.detach();
-  }
-  t.mesh.request_face_normals();
-  t.mesh.update_face_normals();
-  return t;
-}
-
-// stand-in for smooth-normals (10 passes of area-weighted averaging over edge neighbours)
-FaceField smooth(const TriMesh& m) {
-  const FaceGeometry g = face_geometry(m.mesh);
-  const FaceAdjacency a = face_adjacency(m.mesh, nullptr);
-  std::vector<Vec3> n = g.normal, next(n.size());
-  for (int it = 0; it < 10; ++it) {
-    for (int f = 0; f < a.num_faces; ++f) {
-      Vec3 s = g.area[f] * n[f];
-      for (int k = 0; k < 3; ++k)
-        if (a.nbr[3 * f + k] >= 0) s += g.area[a.nbr[3 * f + k]] * n[a.nbr[3 * f + k]];
-      next[f] = s.norm() > 0 ? s.normalized() : n[f];
-    }
-    n.swap(next);
-  }
-  FaceField ff;
-  ff.values = n;
-  return ff;
-}
 
 struct Data {
   TriMesh mesh;
@@ -71,8 +36,8 @@ Data& data(int which) {
   static std::unique_ptr<Data> d[2];
   if (!d[which]) {
     d[which] = std::make_unique<Data>();
-    d[which]->mesh = load("bunny_closed.obj", which == 0 ? 0 : 2);
-    d[which]->normals = smooth(d[which]->mesh);
+    d[which]->mesh = bench::data_mesh("bunny_closed.obj", which == 0 ? 0 : 2);
+    d[which]->normals = smooth_normals(d[which]->mesh);
     d[which]->pn = normal_cvt(d[which]->mesh, d[which]->normals, nullptr);
     d[which]->gens = sample_regions(d[which]->mesh, d[which]->pn, nullptr);
     d[which]->ps = spatial_cvt(d[which]->mesh, d[which]->gens, d[which]->pn, nullptr);
@@ -181,8 +146,8 @@ int cleanup_variants() {
   std::printf("| mesh | faces | P_S | variant | regions | failing | rounds | merges | cleanup s |\n|---|---:|---:|---|---:|---:|---:|---:|---:|\n");
   for (const char* file : {"bunny_closed.obj", "bun_zipper.ply", "fandisk.obj", "demosthenes_lowres.obj",
                            "spot_triangulated.obj"}) {
-    const TriMesh m = load(file, 0);
-    const FaceField n = smooth(m);
+    const TriMesh m = bench::data_mesh(file);
+    const FaceField n = smooth_normals(m);
     Constraints feat;
     const Constraints* c = nullptr;
     if (std::strcmp(file, "fandisk.obj") == 0) feat = detect_features(m, nullptr), c = &feat;
