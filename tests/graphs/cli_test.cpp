@@ -154,14 +154,7 @@ TEST(Cli, PatinaStartsWithoutVtkOrOpenImageIo) {
   // LD_TRACE_LOADED_OBJECTS makes the dynamic loader list what the program would load
   auto r = run_patina("--version", {});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::string cmd = std::string("LD_TRACE_LOADED_OBJECTS=1 '") + PATINA_BINARY + "'";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string libs;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) libs.append(buf, n);
-  ::pclose(p);
+  const std::string libs = run_shell(std::string("LD_TRACE_LOADED_OBJECTS=1 '") + PATINA_BINARY + "'");
   ASSERT_NE(libs.find("libOpenMeshCore"), std::string::npos) << "unexpected loader output: " << libs;
   EXPECT_EQ(libs.find("libvtk"), std::string::npos) << libs;
   EXPECT_EQ(libs.find("libOpenImageIO"), std::string::npos) << libs;

@@ -1,7 +1,6 @@
 // report.html in a real browser: headless Chromium (Debian `chromium`, installed by
 // scripts/install-deps.sh) loads the report of a shape run with renders, without console
 // errors, and shows the metrics table, the histograms and the embedded renders.
-#include <cstdio>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -14,18 +13,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string shell(const std::string& cmd, int* status = nullptr) {
-  std::string out;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return out;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int st = ::pclose(p);
-  if (status) *status = st;
-  return out;
-}
-
 std::size_t count(const std::string& s, const std::string& what) {
   std::size_t n = 0;
   for (auto i = s.find(what); i != std::string::npos; i = s.find(what, i + 1)) ++n;
@@ -33,7 +20,7 @@ std::size_t count(const std::string& s, const std::string& what) {
 }
 
 TEST(ReportHtml, RendersInHeadlessChromiumWithMetricsHistogramsAndRenders) {
-  const std::string chromium = shell("command -v chromium || command -v chromium-browser");
+  const std::string chromium = run_shell("command -v chromium || command -v chromium-browser");
   ASSERT_FALSE(chromium.empty()) << "headless Chromium is needed: scripts/install-deps.sh installs Debian's chromium";
   const std::string browser = chromium.substr(0, chromium.find('\n'));
 
@@ -53,7 +40,7 @@ TEST(ReportHtml, RendersInHeadlessChromiumWithMetricsHistogramsAndRenders) {
                             (tmp / "profile").string() + "' --enable-logging=stderr --v=0 ";
   const std::string url = "'file://" + report.string() + "'";
   int status = -1;
-  const std::string dom = shell("timeout 120 '" + browser + "'" + flags + "--dump-dom " + url + " 2>'" +
+  const std::string dom = run_shell("timeout 120 '" + browser + "'" + flags + "--dump-dom " + url + " 2>'" +
                                 (tmp / "chromium.log").string() + "'", &status);
   const std::string log = read_text(tmp / "chromium.log");
   ASSERT_EQ(status, 0) << log;
@@ -80,7 +67,7 @@ TEST(ReportHtml, RendersInHeadlessChromiumWithMetricsHistogramsAndRenders) {
 
   // and it draws: a screenshot of the page is not blank
   const fs::path shot = tmp / "page.png";
-  shell("timeout 120 '" + browser + "'" + flags + "--hide-scrollbars --window-size=1280,3000 --screenshot='" +
+  run_shell("timeout 120 '" + browser + "'" + flags + "--hide-scrollbars --window-size=1280,3000 --screenshot='" +
             shot.string() + "' " + url + " 2>/dev/null",
         &status);
   ASSERT_EQ(status, 0);
