@@ -68,6 +68,22 @@ void flatten_scalars(const json& v, const std::string& prefix, std::vector<std::
     out.emplace_back(prefix, v);
   }
 }
+// header, rule, rows; with right_align, every column after the first is right-aligned
+std::string markdown_table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
+                           bool right_align) {
+  std::ostringstream s;
+  s << "|";
+  for (const auto& h : header) s << " " << h << " |";
+  s << "\n|";
+  for (std::size_t i = 0; i < header.size(); ++i) s << (right_align && i ? "---:|" : "---|");
+  s << "\n";
+  for (const auto& row : rows) {
+    s << "|";
+    for (const auto& c : row) s << " " << c << " |";
+    s << "\n";
+  }
+  return s.str();
+}
 std::string cell(const json& v) {
   if (v.is_string()) return v.get<std::string>();
   if (v.is_null()) return "";
@@ -160,18 +176,13 @@ std::string sweep_csv(const SweepResult& r) {
 }
 
 std::string sweep_markdown(const SweepResult& r) {
-  std::ostringstream s;
-  s << "|";
-  for (const auto& c : r.columns) s << " " << c << " |";
-  s << "\n|";
-  for (std::size_t i = 0; i < r.columns.size(); ++i) s << "---|";
-  s << "\n";
+  std::vector<std::vector<std::string>> rows;
   for (const auto& row : r.rows) {
-    s << "|";
-    for (const auto& c : r.columns) s << " " << (row.contains(c) ? cell(row[c]) : "") << " |";
-    s << "\n";
+    std::vector<std::string> cells;
+    for (const auto& c : r.columns) cells.push_back(row.contains(c) ? cell(row[c]) : "");
+    rows.push_back(std::move(cells));
   }
-  return s.str();
+  return markdown_table(r.columns, rows, false);
 }
 
 std::string sweep_summary_markdown(const SweepResult& r, const SweepDecl& decl) {
@@ -183,20 +194,6 @@ std::string sweep_summary_markdown(const SweepResult& r, const SweepDecl& decl) 
     }
     if (v.is_null()) return "—";
     return cell(v);
-  };
-  auto table = [&](const std::vector<std::string>& labels, const std::vector<std::vector<std::string>>& rows) {
-    std::ostringstream s;
-    s << "|";
-    for (const auto& l : labels) s << " " << l << " |";
-    s << "\n|";
-    for (std::size_t i = 0; i < labels.size(); ++i) s << (i ? "---:|" : "---|");
-    s << "\n";
-    for (const auto& row : rows) {
-      s << "|";
-      for (const auto& c : row) s << " " << c << " |";
-      s << "\n";
-    }
-    return s.str();
   };
   std::vector<std::string> labels;
   for (const auto& [label, key] : decl.table) labels.push_back(label);
@@ -217,7 +214,7 @@ std::string sweep_summary_markdown(const SweepResult& r, const SweepDecl& decl) 
     rows.push_back(std::move(cells));
   }
   std::ostringstream s;
-  s << table(labels, rows);
+  s << markdown_table(labels, rows, true);
   if (!missing.empty()) {
     s << "\nNot in any row (check the key against sweep.csv's header):";
     for (const auto& k : missing) s << " `" << k << "`";
@@ -231,7 +228,7 @@ std::string sweep_summary_markdown(const SweepResult& r, const SweepDecl& decl) 
       for (const auto& v : row) cells.push_back(v.is_number_float() ? fmt(v) : cell(v));
       ref.push_back(std::move(cells));
     }
-    s << table(decl.reference_columns, ref);
+    s << markdown_table(decl.reference_columns, ref, true);
   }
   return s.str();
 }
