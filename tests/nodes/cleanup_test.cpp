@@ -24,16 +24,6 @@ Partition uniform(const TriMesh& m, std::vector<int> labels) {
   for (int l : p.labels) ++p.regions[l].faces;
   return p;
 }
-RegionRules rules_of(const CleanupParams& c) {
-  RegionRules r;
-  r.normal_tol_deg = c.normal_tol_deg;
-  r.plane_tol_rel = c.plane_tol_rel;
-  r.boundary_c = c.boundary_c;
-  r.convex_tol_deg = c.convex_tol_deg;
-  r.plane_tol_edges = c.plane_tol_edges;
-  r.convex_tol_edges = c.convex_tol_edges;
-  return r;
-}
 std::string rep_dump(const CleanupResult& r) { return r.report().data["failures"].dump(); }
 std::set<int> flagged(const std::vector<std::string>& fails) {
   std::set<int> s;

@@ -12,6 +12,7 @@
 #include "nodes/quadrangulate.h"
 #include "nodes/sample_regions.h"
 #include "nodes/spatial_cvt.h"
+#include "tests/fixtures/domain_checks.h"
 #include "tests/fixtures/domain_fixtures.h"
 #include "tests/fixtures/meshes.h"
 
@@ -363,16 +364,7 @@ TEST(Extract, SegmentationPartitionsOfEveryMesh) {
     }
     if (st.input_boundary_loops == 0) EXPECT_EQ(open, 0);
     if (std::string(file) == "bunny_closed.obj") {
-      int regular = 0, high = 0;
-      for (int v : q.valences) {
-        regular += v == 4;
-        high += v >= 10;
-      }
-      std::vector<double> s = q.shape_numbers;
-      std::nth_element(s.begin(), s.begin() + s.size() / 2, s.end());
-      EXPECT_GE(double(regular) / q.points.size(), 0.70);
-      EXPECT_EQ(high, 0);
-      EXPECT_LT(s[s.size() / 2], 1.5);
+      expect_bunny_h0_quality(q);
     }
   }
 }

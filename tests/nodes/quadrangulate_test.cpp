@@ -13,6 +13,7 @@
 #include "nodes/extract.h"
 #include "nodes/quadrangulate.h"
 #include "nodes/register.h"
+#include "tests/fixtures/domain_checks.h"
 #include "tests/fixtures/domain_fixtures.h"
 #include "tests/fixtures/meshes.h"
 
@@ -194,16 +195,7 @@ TEST(Quadrangulate, ClosedBunnyIsMostlyRegular) {
   PolyMesh c = extract_coarse_mesh(t, dom_label_voronoi(t, 150));
   QuadMesh q = quadrangulate(c);
   expect_valid(c, q, true);
-  int regular = 0, high = 0;
-  for (int v : q.valences) {
-    regular += v == 4;
-    high += v >= 10;
-  }
-  std::vector<double> s = q.shape_numbers;
-  std::nth_element(s.begin(), s.begin() + s.size() / 2, s.end());
-  EXPECT_GE(double(regular) / q.points.size(), 0.70);
-  EXPECT_EQ(high, 0);
-  EXPECT_LT(s[s.size() / 2], 1.5);
+  expect_bunny_h0_quality(q);
   // the valence cap only steers cuts away from busy corners
   QuadrangulateParams low;
   low.max_valence = 5;

@@ -52,13 +52,7 @@ TEST_P(Segmentation, InvariantsHold) {
   const CleanupResult r = cleanup(m, ps, c, cp);
   const Partition& q = r.partition;
   expect_partition(m, q, c, "cleaned");
-  RegionRules rr;
-  rr.normal_tol_deg = cp.normal_tol_deg;
-  rr.plane_tol_rel = cp.plane_tol_rel;
-  rr.boundary_c = cp.boundary_c;
-  rr.convex_tol_deg = cp.convex_tol_deg;
-  rr.plane_tol_edges = cp.plane_tol_edges;
-  rr.convex_tol_edges = cp.convex_tol_edges;
+  const RegionRules rr = rules_of(cp);
   const auto f1 = check_R1(m, q, rr), f2 = check_R2(m, q), f3 = check_R3(m, q, c, rr);
   std::set<int> test_side;
   for (const auto* v : {&f1, &f2, &f3})
