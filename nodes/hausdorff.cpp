@@ -127,7 +127,11 @@ SampleSet metro_samples(const TriangleSoup& soup, std::size_t samples, std::uint
   for (std::size_t v = 0; v < used.size(); ++v)
     if (used[v]) s.vertex_ids.push_back(static_cast<int>(v));
   s.vertex_samples = s.vertex_ids.size();
-  const std::size_t remaining = samples > s.vertex_samples ? samples - s.vertex_samples : 0;
+  // edges and faces get what the vertices leave of the budget, but at least half of it: a
+  // surface denser than the budget (whose vertices lie on the other one, as resample's finest
+  // level does) would otherwise be measured at its vertices only
+  const std::size_t remaining = std::max(samples > s.vertex_samples ? samples - s.vertex_samples : 0,
+                                         samples / 2);
 
   // 2. edges (unique, undirected, in key order)
   std::vector<std::uint64_t> keys;

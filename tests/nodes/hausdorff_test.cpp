@@ -118,10 +118,11 @@ TEST(Sampling, BudgetAndDeterminism) {
     EXPECT_LE(p.norm(), 1 + 1e-12);
     EXPECT_GT(p.norm(), 0.95);
   }
-  // fewer samples than vertices: vertices only
-  const SampleSet v = metro_samples(s, 10, 7);
-  EXPECT_EQ(v.points.size(), s.points.size());
-  EXPECT_EQ(v.face_samples, 0u);
+  // fewer samples than vertices: all vertices, and still half the budget on edges and faces
+  const SampleSet v = metro_samples(s, 100, 7);
+  EXPECT_EQ(v.vertex_samples, s.points.size());
+  EXPECT_EQ(v.edge_samples + v.face_samples, 50u);
+  EXPECT_GT(v.face_samples, 0u);
 }
 
 TEST(Sampling, FaceSamplesAreAreaUniform) {
