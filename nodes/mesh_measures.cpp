@@ -87,16 +87,49 @@ std::array<std::array<int, 3>, 2> split_quad(const std::array<int, 4>& q,
   return {{{q[0], q[1], q[3]}, {q[1], q[2], q[3]}}};
 }
 
+std::vector<std::array<int, 3>> split_quads(const std::vector<std::array<int, 4>>& quads,
+                                            const std::vector<Vec3>& points) {
+  // interior valence-2 vertices: two quads and two distinct neighbours
+  std::vector<int> nq(points.size(), 0);
+  std::vector<std::array<int, 2>> nb(points.size(), {-1, -1});
+  std::vector<char> many(points.size(), 0);
+  for (const auto& q : quads)
+    for (int j = 0; j < 4; ++j) {
+      const int v = q[j];
+      if (v < 0 || v >= int(points.size())) continue;  // split_quad reports it
+      ++nq[v];
+      for (int u : {q[(j + 1) % 4], q[(j + 3) % 4]}) {
+        auto& b = nb[v];
+        if (b[0] == u || b[1] == u) continue;
+        if (b[0] < 0) b[0] = u;
+        else if (b[1] < 0) b[1] = u;
+        else many[v] = 1;
+      }
+    }
+  auto v2 = [&](int v) { return v >= 0 && v < int(points.size()) && nq[v] == 2 && !many[v] && nb[v][1] >= 0; };
+  std::vector<std::array<int, 3>> t(2 * quads.size());
+  for (std::size_t i = 0; i < quads.size(); ++i) {
+    const auto& q = quads[i];
+    const bool through02 = v2(q[0]) || v2(q[2]), through13 = v2(q[1]) || v2(q[3]);
+    std::array<std::array<int, 3>, 2> tt;
+    if (through02 && !through13) {
+      tt = {{{q[0], q[1], q[2]}, {q[0], q[2], q[3]}}};
+    } else if (through13 && !through02) {
+      tt = {{{q[0], q[1], q[3]}, {q[1], q[2], q[3]}}};
+    } else {
+      tt = split_quad(q, points);
+    }
+    t[2 * i] = tt[0];
+    t[2 * i + 1] = tt[1];
+  }
+  return t;
+}
+
 TriangleSoup soup_from_quads(const std::vector<Vec3>& points,
                              const std::vector<std::array<int, 4>>& quads) {
   TriangleSoup s;
   s.points = points;
-  s.triangles.resize(quads.size() * 2);
-  for (std::size_t i = 0; i < quads.size(); ++i) {
-    auto tt = split_quad(quads[i], points);
-    s.triangles[2 * i] = tt[0];
-    s.triangles[2 * i + 1] = tt[1];
-  }
+  s.triangles = split_quads(quads, points);
   return s;
 }
 

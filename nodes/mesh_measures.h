@@ -33,7 +33,13 @@ TriangleSoup soup_from_mesh(const OMesh& mesh);
 //! diagonal containing the smallest vertex id.
 std::array<std::array<int, 3>, 2> split_quad(const std::array<int, 4>& q,
                                               const std::vector<Vec3>& points);
-//! Every quad split by `split_quad`: triangles 2i, 2i+1 come from quad i.
+//! Splits every quad of a quad mesh: by `split_quad`, except that a quad with an interior
+//! corner of valence 2 is split through that corner (its two quads would otherwise both use the
+//! diagonal joining its two neighbours, an edge with four triangles). Quad i gives triangles
+//! 2i and 2i+1.
+std::vector<std::array<int, 3>> split_quads(const std::vector<std::array<int, 4>>& quads,
+                                            const std::vector<Vec3>& points);
+//! Every quad split by `split_quads`: triangles 2i, 2i+1 come from quad i.
 TriangleSoup soup_from_quads(const std::vector<Vec3>& points,
                              const std::vector<std::array<int, 4>>& quads);
 

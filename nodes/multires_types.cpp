@@ -13,6 +13,7 @@
 #include "framework/errors.h"
 #include "framework/node.h"
 #include "framework/registry.h"
+#include "nodes/mesh_measures.h"
 #include "nodes/multires.h"
 #include "nodes/multires_analysis.h"
 
@@ -182,16 +183,9 @@ void write_finest_ply(const MultiresSurface& s, const std::string& path, bool li
         f.put(char(u));
       }
   }
-  for (const auto& q : lv.faces) {
-    // the shorter diagonal, as level_trimesh does
-    const bool d02 = (pts[q[0]] - pts[q[2]]).sqrnorm() <= (pts[q[1]] - pts[q[3]]).sqrnorm();
-    const std::array<std::array<int, 3>, 2> t =
-        d02 ? std::array<std::array<int, 3>, 2>{{{q[0], q[1], q[2]}, {q[0], q[2], q[3]}}}
-            : std::array<std::array<int, 3>, 2>{{{q[0], q[1], q[3]}, {q[1], q[2], q[3]}}};
-    for (const auto& tri : t) {
-      f.put(char(3));
-      f.write(reinterpret_cast<const char*>(tri.data()), 3 * sizeof(int));
-    }
+  for (const auto& tri : split_quads(lv.faces, pts)) {
+    f.put(char(3));
+    f.write(reinterpret_cast<const char*>(tri.data()), 3 * sizeof(int));
   }
   if (!f) throw IoError(path + ": write failed");
 }

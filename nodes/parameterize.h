@@ -25,6 +25,20 @@ enum class ChartPolygon { ArcLength, Regular };
 struct ParameterizeParams {
   ParamWeights weights = ParamWeights::MeanValue;  // interior map; harmonic = cotangent clamped to >= 0
   ChartPolygon polygon = ChartPolygon::ArcLength;  // chart polygon of each coarse face
+  //! stretch-minimizing reweighting rounds (Yoshizawa, Belyaev, Seidel 2004): each round divides
+  //! the weight of edge i-j by the L2 stretch at j and solves again (weights stay positive, so
+  //! the map stays bijective); the round of least L2 stretch is kept. 0 = the plain map.
+  int stretch_iterations = 0;
+};
+
+//! A location on the input surface: p = b0 p[v0] + b1 p[v1] + b2 p[v2].
+struct SurfacePoint {
+  std::array<int, 3> v{-1, -1, -1};
+  Vec3 b{0, 0, 0};
+  int tri = -1;  //!< chart-local triangle (index into RegionChart::tris) when located in a chart, else -1
+  Vec3 position(const TriMesh& mesh) const {
+    return mesh.point(v[0]) * b[0] + mesh.point(v[1]) * b[1] + mesh.point(v[2]) * b[2];
+  }
 };
 
 //! The map of one region onto its k-gon.
@@ -33,10 +47,25 @@ struct RegionChart {
   int region = -1;                      //!< region of P_S
   int sides = 0;                        //!< k, the number of polygon sides
   std::vector<Vec2> corners;            //!< k chart polygon corners (chart_polygon)
-  std::vector<int> vertices;            //!< local id -> input vertex id
+  //! local id -> input vertex id; -1 for a chart vertex added on an input edge (see tris)
+  std::vector<int> vertices;
   std::vector<Vec2> uv;                 //!< local id -> position in the k-gon
-  std::vector<int> faces;               //!< input faces of the region
-  std::vector<std::array<int, 3>> tris; //!< local vertex ids of faces[i], in TriMesh face order
+  std::vector<Vec3> pos;                //!< local id -> position on the input surface
+  //! Chart triangles: local vertex ids, and faces[i] = the input face that triangle i lies in.
+  //! Every input face of the region is one chart triangle (its corners in TriMesh face order),
+  //! except where an interior edge joins two vertices of the same polygon side: such an edge
+  //! would be squashed onto the side with the triangles between it and the side (Floater's
+  //! embedding needs no such "dividing" edge), so it is split at its midpoint, a free chart
+  //! vertex, and its two faces become four chart triangles.
+  std::vector<int> faces;
+  std::vector<std::array<int, 3>> tris;
+  //! barycentric coordinates of tris[i]'s corners in the input face faces[i] (corner order of
+  //! the TriMesh face); the unit vectors for an unsplit face
+  std::vector<std::array<Vec3, 3>> face_bary;
+  int split_edges = 0;                  //!< dividing edges split
+  double stretch = 0;                   //!< L2 stretch (Sander et al. 2001) of the map, chart area normalized to the surface's
+  //! the input surface point at barycentric coordinates `b` of chart triangle t
+  SurfacePoint surface_point(const TriMesh& mesh, int t, const Vec3& b) const;
   //! per side i: input vertex ids from corner i to corner i+1, and their arc-length parameter
   //! in [0, 1] (first 0, last 1)
   std::vector<std::vector<int>> side_chain;
@@ -63,16 +92,6 @@ RegionChart parameterize_region(const TriMesh& mesh, const Partition& partition,
 //! all coarse faces (in parallel; results do not depend on the thread count)
 std::vector<RegionChart> parameterize(const TriMesh& mesh, const Partition& partition, const PolyMesh& coarse,
                                       const ParameterizeParams& p = {});
-
-//! A location on the input surface: p = b0 p[v0] + b1 p[v1] + b2 p[v2].
-struct SurfacePoint {
-  std::array<int, 3> v{-1, -1, -1};
-  Vec3 b{0, 0, 0};
-  int tri = -1;  //!< chart-local triangle (index into RegionChart::tris) when located in a chart, else -1
-  Vec3 position(const TriMesh& mesh) const {
-    return mesh.point(v[0]) * b[0] + mesh.point(v[1]) * b[1] + mesh.point(v[2]) * b[2];
-  }
-};
 
 //! Point location in a chart (uniform grid over the k-gon's bounding box).
 class ChartLocator {

@@ -12,6 +12,7 @@
 
 #include "framework/errors.h"
 #include "framework/node.h"
+#include "nodes/mesh_measures.h"
 
 namespace patina {
 
@@ -89,8 +90,8 @@ void relax_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& charts
         const Vec3 d = cen / double(2 * n) - pos[v];
         const int tri = where[v].tri;
         const auto& t = ch.tris[tri];
-        const Vec3 p0 = mesh.point(ch.vertices[t[0]]);
-        const Vec3 e1 = mesh.point(ch.vertices[t[1]]) - p0, e2 = mesh.point(ch.vertices[t[2]]) - p0;
+        const Vec3 p0 = ch.pos[t[0]];
+        const Vec3 e1 = ch.pos[t[1]] - p0, e2 = ch.pos[t[2]] - p0;
         const double a11 = OpenMesh::dot(e1, e1), a12 = OpenMesh::dot(e1, e2), a22 = OpenMesh::dot(e2, e2);
         const double det = a11 * a22 - a12 * a12;
         if (!(det > 1e-12 * a11 * a22)) continue;
@@ -311,18 +312,13 @@ TriMesh level_trimesh(const MultiresSurface& s, int level) {
   TriMesh t;
   t.mesh.reserve(lv.points.size(), 3 * lv.faces.size() + lv.points.size(), 2 * lv.faces.size());
   for (const auto& p : lv.points) t.mesh.add_vertex(p);
-  for (const auto& f : lv.faces) {
-    std::array<OMesh::VertexHandle, 4> h;
-    for (int j = 0; j < 4; ++j) h[j] = OMesh::VertexHandle(f[j]);
-    const double d02 = (lv.points[f[0]] - lv.points[f[2]]).sqrnorm();
-    const double d13 = (lv.points[f[1]] - lv.points[f[3]]).sqrnorm();
-    if (d02 <= d13) {
-      t.mesh.add_face(h[0], h[1], h[2]);
-      t.mesh.add_face(h[0], h[2], h[3]);
-    } else {
-      t.mesh.add_face(h[0], h[1], h[3]);
-      t.mesh.add_face(h[1], h[2], h[3]);
-    }
+  for (const auto& tri : split_quads(lv.faces, lv.points)) {
+    const auto fh = t.mesh.add_face(OMesh::VertexHandle(tri[0]), OMesh::VertexHandle(tri[1]),
+                                    OMesh::VertexHandle(tri[2]));
+    if (!fh.is_valid())
+      throw InvalidInput("resample: level " + std::to_string(level) + " is not a manifold quad mesh (triangle " +
+                         std::to_string(tri[0]) + " " + std::to_string(tri[1]) + " " + std::to_string(tri[2]) +
+                         " could not be added); report this with the graph");
   }
   t.mesh.update_face_normals();
   if (level < int(s.level_colors.size()) && s.level_colors[level].size() == lv.points.size())
@@ -347,6 +343,7 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
   ParameterizeParams pp;
   pp.weights = p.weights;
   pp.polygon = p.polygon;
+  pp.stretch_iterations = p.stretch;
   const std::vector<RegionChart> charts = parameterize(mesh, part, coarse, pp);
   std::vector<std::unique_ptr<ChartLocator>> locators(charts.size());
   tbb::parallel_for(std::size_t(0), charts.size(), [&](std::size_t i) { locators[i] = std::make_unique<ChartLocator>(charts[i]); });
@@ -510,7 +507,7 @@ NodeSpec make_resample_spec() {
   const ResampleParams d;
   NodeSpec s;
   s.type = "resample";
-  s.version = 2;
+  s.version = 3;  // 3: finest TriMesh split through valence-2 vertices, dividing edges split, stretch
   s.doc = "Catmull-Clark multiresolution surface over M_H0: regions parameterized over their coarse polygons, "
           "finest level placed on the input, analysis into levels + detail vectors";
   s.inputs = {{"mesh", "TriMesh", "the input surface (its vertex colors and texture coordinates are carried to every level)"},
@@ -526,6 +523,8 @@ NodeSpec make_resample_spec() {
                                 "interior parameterization weights (harmonic = cotangent clamped >= 0)"),
               ParamSpec::choice("polygon", "arc-length", {"arc-length", "regular"},
                                 "chart polygon of each coarse face: corners spaced by the sides' arc lengths, or the regular k-gon"),
+              ParamSpec::integer("stretch", d.stretch, 0, 100,
+                                 "stretch-minimizing reweighting rounds per chart (Yoshizawa et al. 2004; 0 = the plain map)"),
               ParamSpec::integer("relax", d.relax, 0, 1000,
                                  "Gauss-Seidel sweeps relaxing the finest vertices inside their charts (0 = none)"),
               ParamSpec::integer("threads", d.threads, 0, 256, "0 = all cores; does not change results").no_effect()};
@@ -536,6 +535,7 @@ NodeSpec make_resample_spec() {
     p.weights = ps.get_string("weights") == "harmonic" ? ParamWeights::Harmonic : ParamWeights::MeanValue;
     p.threads = int(ps.get_int("threads"));
     p.relax = int(ps.get_int("relax"));
+    p.stretch = int(ps.get_int("stretch"));
     p.polygon = ps.get_string("polygon") == "regular" ? ChartPolygon::Regular : ChartPolygon::ArcLength;
     auto r = resample(in.get<TriMesh>("mesh"), in.get<Partition>("partition"), in.get<PolyMesh>("coarse"),
                       in.get<QuadMesh>("quads"), p);

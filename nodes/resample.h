@@ -25,6 +25,7 @@ struct ResampleParams {
   AnalysisMethod analysis = AnalysisMethod::LeastSquares;  // how coarser levels are derived
   ParamWeights weights = ParamWeights::MeanValue;       // interior parameterization weights
   ChartPolygon polygon = ChartPolygon::ArcLength;       // chart polygons (arc-length | regular)
+  int stretch = 3;  // stretch-minimizing reweighting rounds of each chart (ParameterizeParams), [0, 100]
   int relax = 0;   // Gauss-Seidel sweeps relaxing the finest vertices in their charts, [0, 1000]
   int threads = 0;                                      // 0 = all cores; does not change results
 };

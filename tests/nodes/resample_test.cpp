@@ -9,6 +9,7 @@
 #include "nodes/mesh_measures.h"
 #include "nodes/normal_cvt.h"
 #include "nodes/quadrangulate.h"
+#include "nodes/parameterize.h"
 #include "nodes/resample.h"
 #include "nodes/sample_regions.h"
 #include "nodes/smooth_normals.h"
@@ -197,18 +198,23 @@ TEST(Resample, ArcLengthChartPolygonBeatsTheRegularOneOnUnevenSides) {
   HausdorffParams hp;
   hp.samples = 100000;
   double err[2];
-  for (int m = 0; m < 2; ++m) {
+  double err_stretch = 0;
+  for (int m = 0; m < 3; ++m) {
     ResampleParams p;
     p.levels = 4;
-    p.polygon = m == 0 ? ChartPolygon::Regular : ChartPolygon::ArcLength;
+    p.polygon = m == 1 ? ChartPolygon::ArcLength : ChartPolygon::Regular;
+    p.stretch = m == 2 ? 3 : 0;  // the plain mean-value map, then the stretch-minimizing one
     auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
     const auto& fin = r.surface.levels.back();
     const auto hd = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
-    err[m] = hd.max / hd.diag_a;
+    (m == 2 ? err_stretch : err[m]) = hd.max / hd.diag_a;
   }
-  std::printf("uneven 16-gon L=4: Hausdorff max %.4f %% (regular k-gon) -> %.4f %% (arc-length) of the bbox diagonal\n",
-              100 * err[0], 100 * err[1]);
+  std::printf("uneven 16-gon L=4: Hausdorff max %.4f %% (regular k-gon) -> %.4f %% (arc-length) of the bbox diagonal;"
+              " regular k-gon with 3 stretch rounds %.4f %%\n",
+              100 * err[0], 100 * err[1], 100 * err_stretch);
   EXPECT_LT(err[1], 0.7 * err[0]);
+  // the stretch-minimizing reweighting undoes most of the regular polygon's distortion
+  EXPECT_LT(err_stretch, 0.5 * err[0]);
 }
 
 // Texture coordinates of the input ride along to every level: with UVs that are a linear
@@ -293,6 +299,31 @@ TEST(Resample, SmallBunnyThroughThePipeline) {
   EXPECT_LT(hd.max / hd.diag_a, 0.01);
   EXPECT_GT(vr, 0.99);
   EXPECT_LT(vr, 1.01);
+  // the finest TriMesh keeps every triangle (two per quad, also around valence-2 vertices)
+  EXPECT_EQ(r.finest.num_faces(), 2 * fin.faces.size());
+  // every chart is an embedding with no degenerate triangle: the interior edges joining two
+  // vertices of one polygon side (ears of a jagged region boundary) are split
+  const auto charts = parameterize(mesh, part, coarse);
+  int split = 0;
+  double total = 0, total3 = 0;
+  ParameterizeParams sp;
+  sp.stretch_iterations = 3;
+  const auto charts3 = parameterize(mesh, part, coarse, sp);
+  for (std::size_t c = 0; c < charts.size(); ++c) {
+    const auto& ch = charts[c];
+    split += ch.split_edges;
+    for (const auto& t : ch.tris) {
+      const Vec2 a0 = ch.uv[t[0]], a1 = ch.uv[t[1]], a2 = ch.uv[t[2]];
+      EXPECT_GT((a1[0] - a0[0]) * (a2[1] - a0[1]) - (a1[1] - a0[1]) * (a2[0] - a0[0]), 1e-14)
+          << "degenerate or flipped triangle in the chart of coarse face " << c;
+    }
+    // stretch rounds never raise a chart's L2 stretch
+    EXPECT_LE(charts3[c].stretch, ch.stretch * (1 + 1e-12)) << "coarse face " << c;
+    total += ch.stretch;
+    total3 += charts3[c].stretch;
+  }
+  EXPECT_GT(split, 0);
+  EXPECT_LT(total3, 0.98 * total);
 }
 
 TEST(Resample, RejectsBadInput) {
