@@ -277,6 +277,7 @@ PolyMesh extract_coarse_mesh(const TriMesh& mesh, const Partition& partition,
     }
     return best;
   };
+  double ref_length = -1;  // median chain length before the long-edge rule
   for (int iter = 0;; ++iter) {
     if (iter > 1000) throw InvalidInput(at + ": could not place coarse corners (internal limit)");
     chains.clear();
@@ -357,7 +358,35 @@ PolyMesh extract_coarse_mesh(const TriMesh& mesh, const Partition& partition,
         add.push_back(split_vertex(chains[longest]));
       }
     }
-    if (add.empty()) break;
+    bool split_long = false;
+    if (add.empty() && params.max_edge_ratio > 0) {
+      // Long coarse edges: split at the chain's arc-length midpoint until no chain is longer
+      // than max_edge_ratio x the median chain length of the unsplit mesh.
+      if (ref_length < 0) {
+        std::vector<double> len;
+        for (const auto& c : chains) len.push_back(c.length);
+        std::nth_element(len.begin(), len.begin() + len.size() / 2, len.end());
+        ref_length = len[len.size() / 2];
+      }
+      for (const auto& c : chains) {
+        if (c.length <= params.max_edge_ratio * ref_length || c.hes.size() < 2) continue;
+        double s = 0, best_d = 1e300;
+        int best = -1;
+        for (std::size_t i = 0; i + 1 < c.hes.size(); ++i) {
+          s += (pt(to_v(c.hes[i])) - pt(from_v(c.hes[i]))).norm();
+          if (std::abs(s - 0.5 * c.length) < best_d) {
+            best_d = std::abs(s - 0.5 * c.length);
+            best = to_v(c.hes[i]);
+          }
+        }
+        if (best >= 0 && !is_corner[best]) {
+          is_corner[best] = 1;
+          ++stats.long_edge_splits;
+          split_long = true;
+        }
+      }
+    }
+    if (add.empty() && !split_long) break;
     for (int v : add) {
       if (v < 0)
         throw InvalidInput(at + ": could not insert a coarse corner on a boundary chain of a region "
@@ -526,7 +555,7 @@ NodeSpec make_extract_spec() {
   const ExtractParams d;
   NodeSpec s;
   s.type = "extract";
-  s.version = 1;
+  s.version = 2;  // 2: max_edge_ratio
   s.doc = "coarse polygon mesh M_B of a partition: corners where >= 3 regions meet, chains, one face per region";
   s.inputs = {{"mesh", "TriMesh", "the input surface"},
               {"partition", "Partition", "P_S: connected disk regions (cleanup's output)"},
@@ -535,6 +564,8 @@ NodeSpec make_extract_spec() {
   s.params = {
       ParamSpec::real("constraint_corner_deg", d.constraint_corner_deg, 0, 180,
                       "turning angle (deg) along a constraint curve that makes a coarse corner; 180 = never"),
+      ParamSpec::real("max_edge_ratio", d.max_edge_ratio, 0, 1e6,
+                      "split coarse edges longer than this x the median coarse edge length at their midpoint; 0 = never"),
       ParamSpec::boolean("strict_constraints", d.strict_constraints,
                          "true: a constraint edge with one region on both sides is an error; false: skipped"),
   };
@@ -542,13 +573,15 @@ NodeSpec make_extract_spec() {
     ExtractParams p;
     p.constraint_corner_deg = ps.get_real("constraint_corner_deg");
     p.strict_constraints = ps.get_bool("strict_constraints");
+    p.max_edge_ratio = ps.get_real("max_edge_ratio");
     ExtractStats st;
     auto out = std::make_shared<PolyMesh>(extract_coarse_mesh(
         in.get<TriMesh>("mesh"), in.get<Partition>("partition"), in.get_opt<Constraints>("constraints"), p, &st));
     ctx.log(std::to_string(out->points.size()) + " coarse vertices, " + std::to_string(out->edges.size()) +
             " edges, " + std::to_string(out->faces.size()) + " faces (Euler " +
             std::to_string(out->euler_characteristic) + ", " + std::to_string(out->boundary_loops) +
-            " boundary loops); " + std::to_string(st.inserted_corners) + " corners inserted" +
+            " boundary loops); " + std::to_string(st.inserted_corners) + " corners inserted, " +
+            std::to_string(st.long_edge_splits) + " long edges split" +
             (st.skipped_constraint_edges ? ", " + std::to_string(st.skipped_constraint_edges) +
                                                " constraint edges inside regions skipped"
                                          : std::string()));

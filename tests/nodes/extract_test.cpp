@@ -166,7 +166,9 @@ TEST(Extract, OpenGridOneRegionBecomesATriangle) {
   TriMesh t = dom_grid(6);
   Partition p = dom_partition(t, std::vector<int>(t.num_faces(), 0));
   ExtractStats st;
-  PolyMesh m = run(t, p, st);
+  ExtractParams prm;
+  prm.max_edge_ratio = 0;  // (with the default, the longest of the three sides is split)
+  PolyMesh m = run(t, p, st, nullptr, prm);
   EXPECT_EQ(st.input_boundary_loops, 1);
   EXPECT_EQ(m.faces.size(), 1u);
   EXPECT_EQ(m.faces[0].size(), 3u);
@@ -272,6 +274,46 @@ TEST(Extract, RealMeshesWithVoronoiPartitions) {
     ExtractStats st;
     PolyMesh m = run(t, p, st);
     EXPECT_EQ(int(m.faces.size()), p.num_regions);
+  }
+}
+
+// Long coarse edges are split at their arc-length midpoint until no chain is longer than
+// max_edge_ratio x the median chain length of the unsplit mesh; faces stay the same.
+TEST(Extract, LongEdgesAreSplitAtTheirMidpoints) {
+  for (const char* file : {"bunny_closed.obj", "fandisk.obj", "demosthenes_lowres.obj"}) {
+    SCOPED_TRACE(file);
+    const TriMesh& t = fixtures::data_mesh(file);
+    Partition p = dom_label_voronoi(t, 80);
+    auto chain_length = [&](const PolyMesh::Edge& e) {
+      double l = 0;
+      for (std::size_t i = 1; i < e.chain_points.size(); ++i) l += (e.chain_points[i] - e.chain_points[i - 1]).norm();
+      return l;
+    };
+    ExtractParams off;
+    off.max_edge_ratio = 0;
+    ExtractStats st0, st;
+    const PolyMesh m0 = run(t, p, st0, nullptr, off);
+    EXPECT_EQ(st0.long_edge_splits, 0);
+    std::vector<double> len;
+    for (const auto& e : m0.edges) len.push_back(chain_length(e));
+    std::nth_element(len.begin(), len.begin() + len.size() / 2, len.end());
+    const double median = len[len.size() / 2];
+    const double longest = *std::max_element(len.begin(), len.end());
+    const double ratio = 1.5;
+    ASSERT_GT(longest, ratio * median) << "the partition has no long edge to split";
+    ExtractParams on;
+    on.max_edge_ratio = ratio;
+    const PolyMesh m = run(t, p, st, nullptr, on);
+    EXPECT_GT(st.long_edge_splits, 0);
+    EXPECT_EQ(m.faces.size(), m0.faces.size());
+    EXPECT_EQ(m.points.size(), m0.points.size() + st.long_edge_splits);
+    double total0 = 0, total = 0;
+    for (const auto& e : m0.edges) total0 += chain_length(e);
+    for (const auto& e : m.edges) {
+      total += chain_length(e);
+      if (e.chain.size() > 2) EXPECT_LE(chain_length(e), ratio * median * (1 + 1e-12));
+    }
+    EXPECT_NEAR(total, total0, 1e-9 * total0);  // the same boundary curves, cut into more pieces
   }
 }
 
