@@ -13,6 +13,82 @@
 
 #include "framework/errors.h"
 
+// The normal-equations operator R^T R of a refinement matrix R, applied without forming it
+// (Eigen's documented matrix-free solver interface: the operator as an EigenBase with a
+// GEMV product), so conjugate gradients need neither the sparse product nor R as a second
+// matrix: R^T is R's compressed rows read as compressed columns.
+namespace patina {
+class NormalOperator;
+}
+namespace Eigen {
+namespace internal {
+template <>
+struct traits<patina::NormalOperator> : public traits<SparseMatrix<double>> {};
+}  // namespace internal
+}  // namespace Eigen
+
+namespace patina {
+class NormalOperator : public Eigen::EigenBase<NormalOperator> {
+ public:
+  using Scalar = double;
+  using RealScalar = double;
+  using StorageIndex = int;
+  using Map = Eigen::Map<const Eigen::SparseMatrix<double>>;
+  enum { ColsAtCompileTime = Eigen::Dynamic, MaxColsAtCompileTime = Eigen::Dynamic, IsRowMajor = false };
+  explicit NormalOperator(const Map& rt) : rt_(&rt) {}
+  Eigen::Index rows() const { return rt_->rows(); }
+  Eigen::Index cols() const { return rt_->rows(); }
+  template <typename Rhs>
+  Eigen::Product<NormalOperator, Rhs, Eigen::AliasFreeProduct> operator*(const Eigen::MatrixBase<Rhs>& x) const {
+    return Eigen::Product<NormalOperator, Rhs, Eigen::AliasFreeProduct>(*this, x.derived());
+  }
+  const Map& rt() const { return *rt_; }
+
+ private:
+  const Map* rt_;
+};
+
+//! Jacobi preconditioner of R^T R: the squared norms of R's columns.
+class NormalDiagonal {
+ public:
+  NormalDiagonal() = default;
+  template <typename M>
+  explicit NormalDiagonal(const M& op) { compute(op); }
+  NormalDiagonal& analyzePattern(const NormalOperator&) { return *this; }
+  NormalDiagonal& factorize(const NormalOperator& op) { return compute(op); }
+  NormalDiagonal& compute(const NormalOperator& op) {
+    const auto& rt = op.rt();
+    inv_ = Eigen::VectorXd::Zero(rt.rows());
+    for (int j = 0; j < rt.outerSize(); ++j)
+      for (NormalOperator::Map::InnerIterator it(rt, j); it; ++it) inv_[it.row()] += it.value() * it.value();
+    for (Eigen::Index i = 0; i < inv_.size(); ++i) inv_[i] = inv_[i] > 0 ? 1.0 / inv_[i] : 1.0;
+    return *this;
+  }
+  template <typename Rhs>
+  Eigen::VectorXd solve(const Eigen::MatrixBase<Rhs>& b) const { return inv_.cwiseProduct(b); }
+  Eigen::ComputationInfo info() const { return Eigen::Success; }
+
+ private:
+  Eigen::VectorXd inv_;
+};
+}  // namespace patina
+
+namespace Eigen {
+namespace internal {
+template <typename Rhs>
+struct generic_product_impl<patina::NormalOperator, Rhs, SparseShape, DenseShape, GemvProduct>
+    : generic_product_impl_base<patina::NormalOperator, Rhs,
+                                generic_product_impl<patina::NormalOperator, Rhs>> {
+  using Scalar = typename Product<patina::NormalOperator, Rhs>::Scalar;
+  template <typename Dest>
+  static void scaleAndAddTo(Dest& dst, const patina::NormalOperator& op, const Rhs& rhs, const Scalar& alpha) {
+    const Eigen::VectorXd r = op.rt().transpose() * rhs;  // R x
+    dst.noalias() += alpha * (op.rt() * r);                // R^T (R x)
+  }
+};
+}  // namespace internal
+}  // namespace Eigen
+
 namespace patina {
 
 namespace osd = OpenSubdiv::Far;
@@ -313,7 +389,7 @@ void CatmarkHierarchy::refinement_rows(int level, std::vector<int>& offs, std::v
   const int n0 = num_vertices(level), n1 = num_vertices(level + 1);
   std::vector<OsdRowRecorder> src(n0), dst(n1);
   std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(std::size_t(n1) * 9);
+  trip.reserve(std::size_t(n1) * 16);  // face rows 4, edge rows ~10, vertex rows ~25 entries
   for (int i = 0; i < n0; ++i) src[i].row = i, src[i].src = true, src[i].out = &trip;
   for (int r = 0; r < n1; ++r) dst[r].row = r, dst[r].out = &trip;
   osd::PrimvarRefinerReal<double> pr(*impl_->refiner);
@@ -406,8 +482,7 @@ std::vector<Vec3> least_squares_coarsen(const CatmarkHierarchy& h, int level, co
   const int n0 = h.num_vertices(level), n1 = h.num_vertices(level + 1);
   const Eigen::Map<const Eigen::SparseMatrix<double>> rt(n0, n1, int(cols.size()), offs.data(), cols.data(),
                                                          vals.data());
-  const Eigen::SparseMatrix<double> r = rt.transpose();
-  const Eigen::SparseMatrix<double> a = rt * r;
+  const NormalOperator a(rt);
   Eigen::MatrixXd b(fine.size(), 3);
   for (std::size_t i = 0; i < fine.size(); ++i)
     for (int c = 0; c < 3; ++c) b(i, c) = fine[i][c];
@@ -425,7 +500,7 @@ std::vector<Vec3> least_squares_coarsen(const CatmarkHierarchy& h, int level, co
   Eigen::MatrixXd x(a.rows(), 3);
   std::array<char, 3> col_ok{0, 0, 0};
   tbb::parallel_for(0, 3, [&](int c) {
-    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
+    Eigen::ConjugateGradient<NormalOperator, Eigen::Lower | Eigen::Upper, NormalDiagonal> cg;
     cg.setTolerance(1e-10);
     cg.setMaxIterations(2000);
     cg.compute(a);
@@ -436,10 +511,12 @@ std::vector<Vec3> least_squares_coarsen(const CatmarkHierarchy& h, int level, co
   });
   bool ok = col_ok[0] && col_ok[1] && col_ok[2];
   if (!ok) {
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(a);
+    const Eigen::SparseMatrix<double> r = rt.transpose();
+    const Eigen::SparseMatrix<double> ata = rt * r;
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(ata);
     if (solver.info() != Eigen::Success)
       throw SolverError("multires analysis: the normal equations of level " + std::to_string(level) +
-                        " are singular (" + std::to_string(a.rows()) + " unknowns); try analysis: restriction");
+                        " are singular (" + std::to_string(ata.rows()) + " unknowns); try analysis: restriction");
     x = solver.solve(rhs);
     if (solver.info() != Eigen::Success || !x.allFinite())
       throw SolverError("multires analysis: least-squares solve of level " + std::to_string(level) + " failed");
