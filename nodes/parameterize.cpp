@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <numeric>
 #include <string>
 #include <unordered_map>
@@ -40,6 +41,67 @@ std::array<int, 3> tri(const TriMesh& m, int f) {
 }
 
 double cross2(const Vec2& a, const Vec2& b) { return a[0] * b[1] - a[1] * b[0]; }
+
+// The ellipse of a region's boundary: the principal axes of its chain points projected onto
+// the plane of the boundary's Newell normal (weighted by arc length), as an aspect ratio
+// sqrt(l1 / l2) (capped) and the ellipse parameter of the first corner; nullopt when the
+// chains carry no points.
+struct RegionEllipse {
+  double aspect = 1;
+  double phase = 0;
+};
+std::optional<RegionEllipse> region_ellipse(const PolyMesh& c, int cf) {
+  const int k = int(c.faces[cf].size());
+  std::vector<Vec3> loop;
+  for (int i = 0; i < k; ++i) {
+    const int e = i < int(c.face_edges[cf].size()) ? c.face_edges[cf][i] : -1;
+    if (e < 0 || e >= int(c.edges.size()) || c.edges[e].chain_points.size() < 2) return std::nullopt;
+    std::vector<Vec3> cp = c.edges[e].chain_points;
+    const bool backward = cf < int(c.face_edge_forward.size()) && i < int(c.face_edge_forward[cf].size()) &&
+                          !c.face_edge_forward[cf][i];
+    if (backward) std::reverse(cp.begin(), cp.end());
+    loop.insert(loop.end(), cp.begin(), cp.end() - 1);
+  }
+  const int m = int(loop.size());
+  if (m < 3) return std::nullopt;
+  Vec3 nrm(0, 0, 0), cen(0, 0, 0);
+  double total = 0;
+  std::vector<double> w(m, 0.0);
+  for (int j = 0; j < m; ++j) {
+    const Vec3 &a = loop[j], &b = loop[(j + 1) % m];
+    nrm += OpenMesh::cross(a, b);
+    const double l = (b - a).norm();
+    w[j] += 0.5 * l;
+    w[(j + 1) % m] += 0.5 * l;
+    total += l;
+  }
+  if (!(nrm.norm() > 0) || !(total > 0)) return std::nullopt;
+  nrm.normalize();
+  for (int j = 0; j < m; ++j) cen += loop[j] * (w[j] / total);
+  Vec3 e1 = std::fabs(nrm[0]) < 0.9 ? OpenMesh::cross(nrm, Vec3(1, 0, 0)) : OpenMesh::cross(nrm, Vec3(0, 1, 0));
+  e1.normalize();
+  const Vec3 e2 = OpenMesh::cross(nrm, e1);  // (e1, e2, n) right-handed: the loop turns counter-clockwise
+  double sxx = 0, sxy = 0, syy = 0;
+  for (int j = 0; j < m; ++j) {
+    const Vec3 d = loop[j] - cen;
+    const double x = OpenMesh::dot(d, e1), y = OpenMesh::dot(d, e2);
+    sxx += w[j] * x * x, sxy += w[j] * x * y, syy += w[j] * y * y;
+  }
+  // principal axis of the 2x2 covariance
+  const double tr = sxx + syy, det = sxx * syy - sxy * sxy;
+  const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
+  const double l1 = 0.5 * tr + disc, l2 = std::max(0.5 * tr - disc, 0.0);
+  if (!(l1 > 0)) return std::nullopt;
+  const double ang = 0.5 * std::atan2(2 * sxy, sxx - syy);
+  const Vec3 u = e1 * std::cos(ang) + e2 * std::sin(ang);
+  const Vec3 v = OpenMesh::cross(nrm, u);
+  RegionEllipse r;
+  constexpr double kMaxAspect = 40;
+  r.aspect = l2 > l1 / (kMaxAspect * kMaxAspect) ? std::sqrt(l1 / l2) : kMaxAspect;
+  const Vec3 d0 = loop[0] - cen;
+  r.phase = std::atan2(OpenMesh::dot(d0, v) * r.aspect, OpenMesh::dot(d0, u));
+  return r;
+}
 
 }  // namespace
 
@@ -96,6 +158,37 @@ std::vector<Vec2> chart_polygon(const PolyMesh& c, int cf, ChartPolygon mode) {
     }
   }
   std::vector<Vec2> out(k);
+  if (mode == ChartPolygon::Ellipse) {
+    if (auto e = region_ellipse(c, cf)) {
+      // corners at the same perimeter fractions, on an ellipse shaped like the region
+      const int n = 2048;
+      std::vector<double> s_at(n + 1, 0.0);
+      auto pt = [&](double t) { return Vec2(std::cos(t), std::sin(t) / e->aspect); };
+      for (int j = 1; j <= n; ++j) s_at[j] = s_at[j - 1] + (pt(2 * M_PI * j / n) - pt(2 * M_PI * (j - 1) / n)).norm();
+      const double per = s_at[n];
+      auto s_of = [&](double t) {
+        t = std::fmod(t, 2 * M_PI);
+        if (t < 0) t += 2 * M_PI;
+        const double x = t / (2 * M_PI) * n;
+        const int j = std::min(n - 1, int(x));
+        return s_at[j] + (s_at[j + 1] - s_at[j]) * (x - j);
+      };
+      auto t_of = [&](double s) {
+        s = std::fmod(s, per);
+        if (s < 0) s += per;
+        const int j = std::clamp(int(std::upper_bound(s_at.begin(), s_at.end(), s) - s_at.begin()) - 1, 0, n - 1);
+        const double span = s_at[j + 1] - s_at[j];
+        return 2 * M_PI * (j + (span > 0 ? (s - s_at[j]) / span : 0.0)) / n;
+      };
+      const double s0 = s_of(e->phase);
+      double acc = 0;
+      for (int i = 0; i < k; ++i) {
+        out[i] = pt(t_of(s0 + acc * per));
+        acc += share[i];
+      }
+      return out;
+    }
+  }
   double acc = 0;
   for (int i = 0; i < k; ++i) {
     const double a = 2.0 * M_PI * acc;

@@ -521,8 +521,9 @@ NodeSpec make_resample_spec() {
                                 "coarser levels: least-squares fit of the refinement, or the vertex children"),
               ParamSpec::choice("weights", "mean-value", {"mean-value", "harmonic"},
                                 "interior parameterization weights (harmonic = cotangent clamped >= 0)"),
-              ParamSpec::choice("polygon", "arc-length", {"arc-length", "regular"},
-                                "chart polygon of each coarse face: corners spaced by the sides' arc lengths, or the regular k-gon"),
+              ParamSpec::choice("polygon", "ellipse", {"ellipse", "arc-length", "regular"},
+                                "chart polygon of each coarse face: corners spaced by the sides' arc lengths on an ellipse of the "
+                                "region's shape, on the unit circle, or the regular k-gon"),
               ParamSpec::integer("stretch", d.stretch, 0, 100,
                                  "stretch-minimizing reweighting rounds per chart (Yoshizawa et al. 2004; 0 = the plain map)"),
               ParamSpec::integer("relax", d.relax, 0, 1000,
@@ -536,7 +537,8 @@ NodeSpec make_resample_spec() {
     p.threads = int(ps.get_int("threads"));
     p.relax = int(ps.get_int("relax"));
     p.stretch = int(ps.get_int("stretch"));
-    p.polygon = ps.get_string("polygon") == "regular" ? ChartPolygon::Regular : ChartPolygon::ArcLength;
+    const std::string poly = ps.get_string("polygon");
+    p.polygon = poly == "regular" ? ChartPolygon::Regular : poly == "ellipse" ? ChartPolygon::Ellipse : ChartPolygon::ArcLength;
     auto r = resample(in.get<TriMesh>("mesh"), in.get<Partition>("partition"), in.get<PolyMesh>("coarse"),
                       in.get<QuadMesh>("quads"), p);
     ctx.log(std::to_string(r.surface.levels.size()) + " levels, finest " +

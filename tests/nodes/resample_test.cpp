@@ -217,6 +217,57 @@ TEST(Resample, ArcLengthChartPolygonBeatsTheRegularOneOnUnevenSides) {
   EXPECT_LT(err_stretch, 0.5 * err[0]);
 }
 
+// A long, thin region (a 20 x 1 strip, bent along its length): on the unit circle its chart is
+// round, so the mean-value map squeezes the strip's middle and the finest vertices (even in the
+// chart) crowd near the ends; the chart polygon on an ellipse of the region's own aspect
+// (ChartPolygon::Ellipse, the default) keeps them even (fandisk's fillet strips).
+TEST(Resample, EllipseChartPolygonFollowsALongStrip) {
+  const int nx = 160, ny = 8;
+  std::vector<Vec3> pts;
+  std::vector<std::array<int, 3>> tris;
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) {
+      const double x = 20.0 * i / nx, y = 1.0 * j / ny;
+      pts.emplace_back(x, y, 0.6 * std::sin(0.9 * x));
+    }
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 2, e = a + nx + 1;
+      tris.push_back({a, b, c});
+      tris.push_back({a, c, e});
+    }
+  std::vector<double> fractions;  // 20 corners evenly along the boundary (sides of 2.1)
+  for (int k = 0; k < 20; ++k) fractions.push_back(k / 20.0);
+  auto d = testing::single_region(testing::trimesh_from(pts, tris), fractions);
+  const auto ellipse = chart_polygon(d.coarse, 0, ChartPolygon::Ellipse);
+  ASSERT_EQ(ellipse.size(), 20u);
+  // convex, counter-clockwise, and elongated
+  Vec2 lo(1e9, 1e9), hi(-1e9, -1e9);
+  for (int i = 0; i < 20; ++i) {
+    const Vec2 a = ellipse[i], b = ellipse[(i + 1) % 20], c = ellipse[(i + 2) % 20];
+    EXPECT_GT((b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]), 0);
+    lo.minimize(a), hi.maximize(a);
+  }
+  EXPECT_GT((hi[0] - lo[0]) / (hi[1] - lo[1]), 5.0);
+  const TriangleSoup a = soup_from_mesh(d.mesh.mesh);
+  HausdorffParams hp;
+  hp.samples = 200000;
+  double err[2];
+  for (int m = 0; m < 2; ++m) {
+    ResampleParams p;
+    p.levels = 4;
+    p.stretch = 0;
+    p.polygon = m == 0 ? ChartPolygon::ArcLength : ChartPolygon::Ellipse;
+    auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+    const auto& fin = r.surface.levels.back();
+    const auto hd = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
+    err[m] = hd.max / hd.diag_a;
+  }
+  std::printf("20 x 1 strip L=4: Hausdorff max %.4f %% (circle) -> %.4f %% (ellipse) of the bbox diagonal\n",
+              100 * err[0], 100 * err[1]);
+  EXPECT_LT(err[1], 0.5 * err[0]);
+}
+
 // Texture coordinates of the input ride along to every level: with UVs that are a linear
 // function of the position (u, v) = (x + 2, 3 y), the barycentric UV at each finest vertex's
 // input location is exactly that function of the finest vertex itself, on seams and corners too.
