@@ -1,0 +1,99 @@
+// Issue 5 on a real CAD scan: fandisk with detected features through the whole shape path.
+// "Sharp edges stay sharp": the feature curves that separate regions become infinitely sharp
+// creases of the hierarchy, every finest crease edge runs along input feature edges, and the
+// finest creases cover those feature curves. The Hausdorff distance is measured and printed;
+// it is bounded here at the value reached (the issue's 0.05 % is not met yet: bench/RESULTS.md).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "nodes/cleanup.h"
+#include "nodes/detect_features.h"
+#include "nodes/extract.h"
+#include "nodes/hausdorff.h"
+#include "nodes/mesh_io.h"
+#include "nodes/mesh_measures.h"
+#include "nodes/multires_analysis.h"
+#include "nodes/normal_cvt.h"
+#include "nodes/quadrangulate.h"
+#include "nodes/resample.h"
+#include "nodes/sample_regions.h"
+#include "nodes/smooth_normals.h"
+#include "nodes/spatial_cvt.h"
+
+namespace patina {
+namespace {
+
+double point_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double l2 = ab.sqrnorm();
+  const double t = l2 > 0 ? std::clamp(OpenMesh::dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
+  return (p - (a + ab * t)).norm();
+}
+
+TEST(ResampleScans, FandiskSharpEdgesStaySharp) {
+  const TriMesh mesh = read_mesh(std::string(PATINA_SOURCE_DIR) + "/data/fandisk.obj");
+  DetectFeaturesParams fp;
+  fp.angle_deg = 20;  // fandisk's shallow creases are 20-25 deg; its smooth parts stay below 15
+  const Constraints features = detect_features(mesh, nullptr, fp);
+  const FaceField n = smooth_normals(mesh);
+  const Partition pn = normal_cvt(mesh, n, &features);
+  const Generators g = sample_regions(mesh, pn, &features);
+  const Partition ps = spatial_cvt(mesh, g, pn, &features);
+  const Partition part = cleanup(mesh, ps, &features).partition;
+  const PolyMesh coarse = extract_coarse_mesh(mesh, part, &features);
+  const QuadMesh quads = quadrangulate(coarse);
+  ResampleParams p;
+  p.levels = 4;
+  const auto r = resample(mesh, part, coarse, quads, p);
+  const auto& fin = r.surface.levels.back();
+  const CatmarkHierarchy h = CatmarkHierarchy::from_quads(int(quads.points.size()), quads.faces, quads.creases, 4);
+  const auto fine_creases = h.creases(3);
+  ASSERT_FALSE(quads.creases.empty());
+  EXPECT_EQ(fine_creases.size(), quads.creases.size() * 8);  // infinitely sharp at every level
+
+  // the input feature edges that separate two regions (those extract turns into sharp edges)
+  std::vector<std::array<Vec3, 2>> cut_features;
+  double cut_length = 0;
+  for (const auto& e : features.edges) {
+    const auto he = mesh.mesh.find_halfedge(OMesh::VertexHandle(e.v0), OMesh::VertexHandle(e.v1));
+    ASSERT_TRUE(he.is_valid());
+    const auto f0 = mesh.mesh.face_handle(he), f1 = mesh.mesh.face_handle(mesh.mesh.opposite_halfedge_handle(he));
+    if (!f0.is_valid() || !f1.is_valid() || part.labels[f0.idx()] == part.labels[f1.idx()]) continue;
+    cut_features.push_back({mesh.point(e.v0), mesh.point(e.v1)});
+    cut_length += (mesh.point(e.v1) - mesh.point(e.v0)).norm();
+  }
+  ASSERT_FALSE(cut_features.empty());
+  const TriangleSoup a = soup_from_mesh(mesh.mesh);
+  const double diag = referenced_bbox(a).diagonal();
+  // every finest crease edge lies on the feature curves (both its ends on feature edges)
+  double worst = 0, crease_length = 0;
+  for (const auto& c : fine_creases) {
+    const Vec3 p0 = fin.points[c[0]], p1 = fin.points[c[1]];
+    crease_length += (p1 - p0).norm();
+    for (const Vec3& q : {p0, p1}) {
+      double d = 1e300;
+      for (const auto& s : cut_features) d = std::min(d, point_segment(q, s[0], s[1]));
+      worst = std::max(worst, d);
+    }
+  }
+  EXPECT_LT(worst, 1e-9 * diag) << "a finest crease vertex is off the feature curves";
+  // and they cover them: the finest crease polylines are chords of the feature polylines
+  EXPECT_LE(crease_length, cut_length * (1 + 1e-9));
+  EXPECT_GT(crease_length, 0.99 * cut_length);
+
+  HausdorffParams hp;
+  hp.samples = 500000;
+  const auto hd = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
+  std::printf("fandisk (20 deg features) L=4: %zu coarse faces, %zu M_H0 quads, %zu sharp M_H0 edges, "
+              "Hausdorff max %.4f %% of the bbox diagonal (issue target 0.05 %%), mean %.5f %%\n",
+              coarse.faces.size(), quads.faces.size(), quads.creases.size(), 100 * hd.max / hd.diag_a,
+              100 * hd.mean / hd.diag_a);
+  EXPECT_LT(hd.max / hd.diag_a, 0.0008);  // reached 0.058 %; the default 45 deg features give ~0.17 %
+}
+
+}  // namespace
+}  // namespace patina
