@@ -183,14 +183,10 @@ RegionStatus evaluate(const Setup& c, const Lab& lab, int r, const int* fb, cons
       auto P = [&](int i) { return c.mesh.point(OMesh::VertexHandle(bh[loop[i % n]].from)); };
       const int a = corner[0], b = corner[1];
       const int lo = b - a >= n - (b - a) ? a : b, hi = lo == a ? b : a + n;  // the longer chain
-      int best = -1;
-      double best_d = -1;
-      for (int i = lo + 1; i < hi; ++i) {
-        const double d = std::min((P(i) - P(lo)).norm(), (P(i) - P(hi)).norm());
-        if (d > best_d) best_d = d, best = i % n;
-      }
-      if (best >= 0) {
-        corner.push_back(best);
+      std::vector<Vec3> chain;
+      for (int i = lo; i <= hi; ++i) chain.push_back(P(i));
+      if (const int best = farthest_from_ends(chain); best >= 0) {
+        corner.push_back((lo + best) % n);
         std::sort(corner.begin(), corner.end());
       }
     }

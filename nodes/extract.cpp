@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "framework/errors.h"
+#include "nodes/partition_util.h"
 
 namespace patina {
 namespace {
@@ -262,20 +263,12 @@ PolyMesh extract_coarse_mesh(const TriMesh& mesh, const Partition& partition,
   auto pt = [&](int v) { return M.point(VH(v)); };
   auto from_v = [&](int h) { return M.from_vertex_handle(HH(h)).idx(); };
   auto to_v = [&](int h) { return M.to_vertex_handle(HH(h)).idx(); };
-  // interior vertex of a chain farthest from its ends
+  // interior vertex of a chain farthest from its ends (farthest_from_ends, shared with cleanup)
   auto split_vertex = [&](const Chain& c) {
-    int best = -1;
-    double best_d = -1;
-    for (std::size_t i = 1; i < c.hes.size(); ++i) {
-      const int v = from_v(c.hes[i]);
-      const double d = c.a == c.b ? (pt(v) - pt(c.a)).norm()
-                                  : std::min((pt(v) - pt(c.a)).norm(), (pt(v) - pt(c.b)).norm());
-      if (d > best_d) {
-        best_d = d;
-        best = v;
-      }
-    }
-    return best;
+    std::vector<Vec3> pts{pt(from_v(c.hes[0]))};
+    for (int h : c.hes) pts.push_back(pt(to_v(h)));
+    const int i = farthest_from_ends(pts);
+    return i < 0 ? -1 : from_v(c.hes[i]);
   };
   double ref_length = -1;  // median chain length before the long-edge rule
   for (int iter = 0;; ++iter) {

@@ -401,4 +401,14 @@ KMeansStats online_kmeans(const std::vector<Vec3>& pts, const std::vector<double
   return st;
 }
 
+int farthest_from_ends(const std::vector<Vec3>& chain) {
+  int best = -1;
+  double best_d = -1;
+  for (int i = 1; i + 1 < int(chain.size()); ++i) {
+    const double d = std::min((chain[i] - chain.front()).norm(), (chain[i] - chain.back()).norm());
+    if (d > best_d) best_d = d, best = i;
+  }
+  return best;
+}
+
 }  // namespace patina

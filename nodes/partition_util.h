@@ -12,6 +12,14 @@
 
 namespace patina {
 
+//! The interior point of a boundary chain (chain[1 .. n-2]) farthest from both of its ends,
+//! i.e. maximizing the smaller of its distances to chain.front() and chain.back() (the first
+//! such point on ties); -1 when the chain has no interior point. This is where extract inserts
+//! a coarse corner on a chain that closes on itself or doubles another (docs/domain.md,
+//! inserted corners, rules 2 and 3), and so where cleanup expects it when it judges a region
+//! enclosed by constraints on the polygon extract will build.
+int farthest_from_ends(const std::vector<Vec3>& chain);
+
 //! Per-face area, barycenter and unit geometric normal (#F each).
 struct FaceGeometry {
   std::vector<double> area;
