@@ -395,23 +395,33 @@ void CatmarkHierarchy::refinement_rows(int level, std::vector<int>& offs, std::v
   osd::PrimvarRefinerReal<double> pr(*impl_->refiner);
   OsdRowRecorder* d = dst.data();
   pr.Interpolate(level + 1, src.data(), d);
-  // compressed rows straight from each child's recorded range (columns sorted, duplicates summed)
-  offs.assign(n1 + 1, 0);
-  cols.clear();
-  vals.clear();
-  cols.reserve(std::size_t(n1) * 9);
-  vals.reserve(std::size_t(n1) * 9);
-  std::vector<std::pair<int, double>> row;
-  for (int r = 0; r < n1; ++r) {
-    row.clear();
-    for (std::size_t i = dst[r].begin; i < dst[r].end; ++i) row.emplace_back(trip[i].col(), trip[i].value());
-    std::sort(row.begin(), row.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    for (std::size_t i = 0; i < row.size(); ++i) {
-      if (i > 0 && row[i].first == row[i - 1].first && int(cols.size()) > offs[r]) vals.back() += row[i].second;
-      else cols.push_back(row[i].first), vals.push_back(row[i].second);
+  // compressed rows straight from each child's recorded range (columns sorted, duplicates
+  // summed in recording order): rows are independent, so sort and count them in parallel,
+  // then fill at the prefix-summed offsets (the same result on any number of threads)
+  std::vector<int> count(n1, 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, n1, 4096), [&](const tbb::blocked_range<int>& range) {
+    for (int r = range.begin(); r < range.end(); ++r) {
+      auto* b = trip.data() + dst[r].begin;
+      auto* e = trip.data() + dst[r].end;
+      std::stable_sort(b, e, [](const auto& x, const auto& y) { return x.col() < y.col(); });
+      int n = 0;
+      for (auto* t = b; t < e; ++t) n += (t == b || t->col() != (t - 1)->col());
+      count[r] = n;
     }
-    offs[r + 1] = int(cols.size());
-  }
+  });
+  offs.assign(n1 + 1, 0);
+  for (int r = 0; r < n1; ++r) offs[r + 1] = offs[r] + count[r];
+  cols.assign(offs[n1], 0);
+  vals.assign(offs[n1], 0.0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, n1, 4096), [&](const tbb::blocked_range<int>& range) {
+    for (int r = range.begin(); r < range.end(); ++r) {
+      int k = offs[r] - 1;
+      for (std::size_t i = dst[r].begin; i < dst[r].end; ++i) {
+        if (i == dst[r].begin || trip[i].col() != trip[i - 1].col()) cols[++k] = trip[i].col(), vals[k] = 0.0;
+        vals[k] += trip[i].value();
+      }
+    }
+  });
 }
 
 std::vector<Vec3> CatmarkHierarchy::limit(const std::vector<Vec3>& finest) const {
