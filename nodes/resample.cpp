@@ -120,6 +120,157 @@ void relax_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& charts
       }
   });
 }
+
+// Untangling of folded finest quads (docs/resample.md, "Where the finest vertices go"). A finest
+// quad is folded when one of the two triangles it is split into (split_quad, as the finest
+// TriMesh splits it) faces away from the input there: cosine with the input normal (area-weighted
+// vertex normals blended at the corners' surface points) below kFoldCos. Each free vertex of a
+// folded quad (strictly inside its chart) moves towards the centroid of its edge neighbours in
+// 3D: the step is mapped to the chart through the input triangle the vertex lies in (as in
+// relax_in_charts) and the vertex is located back on the input, so it stays on the surface. A
+// move is kept only if it lowers the fold energy sum(max(0, kFoldCos - score)^2) of the quads
+// around the vertex and keeps the vertex within reach_factor x its shortest incident edge of
+// where it was placed (`untangle_reach`, 0 = no bound; halved up to 6 times, else dropped);
+// without that bound the moves raised the bunny's Hausdorff max. Chart borders never move, and a chart's quads read only its own free
+// vertices and fixed border vertices, so charts run in parallel and the result does not depend
+// on the thread count.
+constexpr double kFoldCos = 0.0;
+int untangle_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& charts,
+                       const std::vector<std::unique_ptr<ChartLocator>>& locators,
+                       const std::vector<std::array<int, 4>>& faces, const std::vector<int>& face_chart,
+                       const std::vector<char>& on_border, int sweeps, double reach_factor, std::vector<Vec2>& vuv,
+                       std::vector<SurfacePoint>& where, std::vector<Vec3>& pos) {
+  const int nv = int(vuv.size()), nf = int(faces.size());
+  // unit input normal at each finest vertex: barycentric blend of area-weighted vertex normals
+  std::vector<Vec3> vn(mesh.num_vertices(), Vec3(0, 0, 0));
+  for (int f = 0; f < int(mesh.num_faces()); ++f) {
+    const auto fv = mesh.face_vertices(f);
+    const Vec3 n = OpenMesh::cross(mesh.point(fv[1]) - mesh.point(fv[0]), mesh.point(fv[2]) - mesh.point(fv[0]));
+    for (int v : fv) vn[v] += n;
+  }
+  auto normal_at = [&](const SurfacePoint& sp) {
+    Vec3 n(0, 0, 0);
+    for (int j = 0; j < 3; ++j)
+      if (sp.v[j] >= 0 && sp.b[j] != 0) {
+        const double l = vn[sp.v[j]].norm();
+        if (l > 0) n += vn[sp.v[j]] * (sp.b[j] / l);
+      }
+    const double l = n.norm();
+    return l > 0 ? Vec3(n / l) : n;
+  };
+  std::vector<Vec3> nrm(nv);
+  for (int v = 0; v < nv; ++v) nrm[v] = normal_at(where[v]);
+  std::vector<int> start(nv + 1, 0), inc(4 * std::size_t(nf));
+  for (const auto& f : faces)
+    for (int v : f) ++start[v + 1];
+  for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int f = 0; f < nf; ++f)
+      for (int j = 0; j < 4; ++j) inc[fill[faces[f][j]]++] = 4 * f + j;
+  }
+  std::vector<std::vector<int>> quads_of(charts.size());
+  for (int f = 0; f < nf; ++f) quads_of[face_chart[f]].push_back(f);
+  auto score = [&](int f) {  // worst cosine of the quad's two triangles (as split_quad splits it) with the input normal
+    double m = 1e300;
+    for (const auto& t : split_quad(faces[f], pos)) {
+      const Vec3 n = OpenMesh::cross(pos[t[1]] - pos[t[0]], pos[t[2]] - pos[t[0]]);
+      const Vec3 r = nrm[t[0]] + nrm[t[1]] + nrm[t[2]];
+      const double l = n.norm() * r.norm();
+      m = std::min(m, l > 0 ? OpenMesh::dot(n, r) / l : 0.0);
+    }
+    return m;
+  };
+  // each vertex stays within reach_factor x its shortest incident edge of its first position
+  std::vector<Vec3> pos0 = pos;
+  std::vector<double> reach(nv, 1e300);
+  for (const auto& q : faces)
+    for (int j = 0; j < 4; ++j) {
+      const double l = (pos[q[j]] - pos[q[(j + 1) % 4]]).norm();
+      if (reach_factor > 0)
+        reach[q[j]] = std::min(reach[q[j]], reach_factor * l),
+        reach[q[(j + 1) % 4]] = std::min(reach[q[(j + 1) % 4]], reach_factor * l);
+    }
+  auto energy = [&](int f) {  // how far quad f is from fold-free
+    const double s = kFoldCos - score(f);
+    return s > 0 ? s * s : 0.0;
+  };
+  std::vector<int> moved(charts.size(), 0);
+  tbb::parallel_for(std::size_t(0), charts.size(), [&](std::size_t c) {
+    const RegionChart& ch = charts[c];
+    const int k = ch.sides;
+    auto inside = [&](const Vec2& u) {
+      for (int i = 0; i < k; ++i)
+        if (cross2(ch.corners[(i + 1) % k] - ch.corners[i], u - ch.corners[i]) <= 1e-9) return false;
+      return true;
+    };
+    std::vector<int> todo, check = quads_of[c];  // sweep 0 checks every quad, later sweeps those around the last todo
+    for (int it = 0; it < sweeps; ++it) {
+      todo.clear();
+      for (int f : check)
+        if (score(f) < kFoldCos)
+          for (int v : faces[f])
+            if (!on_border[v] && where[v].tri >= 0) todo.push_back(v);
+      if (todo.empty()) break;
+      std::sort(todo.begin(), todo.end());
+      todo.erase(std::unique(todo.begin(), todo.end()), todo.end());
+      int moves = 0;
+      for (int v : todo) {
+        Vec3 cen(0, 0, 0);
+        const int n = start[v + 1] - start[v];
+        double worst = 0;
+        for (int i = start[v]; i < start[v + 1]; ++i) {
+          const int f = inc[i] / 4, j = inc[i] % 4;
+          cen += pos[faces[f][(j + 1) % 4]] + pos[faces[f][(j + 3) % 4]];
+          worst += energy(f);
+        }
+        const Vec3 target = cen / double(2 * n);
+        const int tri = where[v].tri;
+        // chart step towards the target: the tangential residual mapped through the input triangle
+        // the vertex lies in (one linear step)
+        const Vec3 d = target - pos[v];
+        const auto& t = ch.tris[tri];
+        const Vec3 p0 = ch.pos[t[0]];
+        const Vec3 e1 = ch.pos[t[1]] - p0, e2 = ch.pos[t[2]] - p0;
+        const double a11 = OpenMesh::dot(e1, e1), a12 = OpenMesh::dot(e1, e2), a22 = OpenMesh::dot(e2, e2);
+        const double det = a11 * a22 - a12 * a12;
+        if (!(det > 1e-12 * a11 * a22)) continue;
+        const double b1 = OpenMesh::dot(e1, d), b2 = OpenMesh::dot(e2, d);
+        const double al = (b1 * a22 - b2 * a12) / det, be = (a11 * b2 - a12 * b1) / det;
+        Vec2 du = (ch.uv[t[1]] - ch.uv[t[0]]) * al + (ch.uv[t[2]] - ch.uv[t[0]]) * be;
+        const Vec2 old_uv = vuv[v];
+        const SurfacePoint old_where = where[v];
+        const Vec3 old_pos = pos[v], old_n = nrm[v];
+        for (int s = 0; s < 7; ++s, du *= 0.5) {
+          const Vec2 nu = old_uv + du;
+          if (!inside(nu)) continue;
+          const SurfacePoint sp = locators[c]->locate_hinted(mesh, nu, tri);
+          if (sp.tri < 0) continue;
+          const Vec3 np = sp.position(mesh);
+          if ((np - pos0[v]).sqrnorm() > reach[v] * reach[v]) continue;
+          vuv[v] = nu, where[v] = sp, pos[v] = np, nrm[v] = normal_at(sp);
+          double now = 0;
+          for (int i = start[v]; i < start[v + 1]; ++i) now += energy(inc[i] / 4);
+          if (now < worst) {
+            ++moves;
+            break;
+          }
+          vuv[v] = old_uv, where[v] = old_where, pos[v] = old_pos, nrm[v] = old_n;
+        }
+      }
+      moved[c] += moves;
+      if (moves == 0) break;
+      check.clear();
+      for (int v : todo)
+        for (int i = start[v]; i < start[v + 1]; ++i) check.push_back(inc[i] / 4);
+      std::sort(check.begin(), check.end());
+      check.erase(std::unique(check.begin(), check.end()), check.end());
+    }
+  });
+  int total = 0;
+  for (int m : moved) total += m;
+  return total;
+}
 }  // namespace
 
 std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const QuadMesh& q, ChartPolygon polygon) {
@@ -422,6 +573,9 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
   });
   if (p.relax > 0) relax_in_charts(mesh, charts, locators, finest_faces, face_chart, corner_uv, vchart, on_border,
                                    p.relax, vuv, where, finest);
+  if (p.untangle > 0)
+    untangle_in_charts(mesh, charts, locators, finest_faces, face_chart, on_border, p.untangle, p.untangle_reach, vuv,
+                       where, finest);
   const bool colors = !mesh.vertex_colors.empty();
   std::vector<Vec3> finest_colors(colors ? nv : 0);
   if (colors)
@@ -528,6 +682,10 @@ NodeSpec make_resample_spec() {
                                  "stretch-minimizing reweighting rounds per chart (Yoshizawa et al. 2004; 0 = the plain map)"),
               ParamSpec::integer("relax", d.relax, 0, 1000,
                                  "Gauss-Seidel sweeps relaxing the finest vertices inside their charts (0 = none)"),
+              ParamSpec::integer("untangle", d.untangle, 0, 1000,
+                                 "sweeps moving the free vertices of folded finest quads towards their neighbours, on the input (0 = none; 20 recommended, see docs/resample.md)"),
+              ParamSpec::real("untangle_reach", d.untangle_reach, 0.0, 100.0,
+                              "untangled vertices stay within this many of their shortest incident edge of where they were placed (0 = no bound)"),
               ParamSpec::integer("threads", d.threads, 0, 256, "0 = all cores; does not change results").no_effect()};
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
     ResampleParams p;
@@ -536,6 +694,8 @@ NodeSpec make_resample_spec() {
     p.weights = ps.get_string("weights") == "harmonic" ? ParamWeights::Harmonic : ParamWeights::MeanValue;
     p.threads = int(ps.get_int("threads"));
     p.relax = int(ps.get_int("relax"));
+    p.untangle = int(ps.get_int("untangle"));
+    p.untangle_reach = ps.get_real("untangle_reach");
     p.stretch = int(ps.get_int("stretch"));
     const std::string poly = ps.get_string("polygon");
     p.polygon = poly == "regular" ? ChartPolygon::Regular : poly == "ellipse" ? ChartPolygon::Ellipse : ChartPolygon::ArcLength;

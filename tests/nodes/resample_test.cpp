@@ -377,6 +377,61 @@ TEST(Resample, SmallBunnyThroughThePipeline) {
   EXPECT_LT(total3, 0.98 * total);
 }
 
+// edges whose two triangles' normals differ by more than 120 degrees
+int fold_edges(const TriMesh& t) {
+  int n = 0;
+  for (auto e : t.mesh.edges()) {
+    const auto h0 = t.mesh.halfedge_handle(e, 0), h1 = t.mesh.halfedge_handle(e, 1);
+    const auto f0 = t.mesh.face_handle(h0), f1 = t.mesh.face_handle(h1);
+    if (!f0.is_valid() || !f1.is_valid()) continue;
+    const Vec3 n0 = t.mesh.calc_face_normal(f0), n1 = t.mesh.calc_face_normal(f1);
+    if (OpenMesh::dot(n0, n1) < -0.5) ++n;
+  }
+  return n;
+}
+
+TEST(Resample, UntangleRemovesFoldsOnTheSmallBunny) {
+  TriMesh mesh = read_mesh(std::string(PATINA_SOURCE_DIR) + "/data/bunny_small.obj");
+  const FaceField n = smooth_normals(mesh);
+  const Partition pn = normal_cvt(mesh, n, nullptr);
+  const Generators g = sample_regions(mesh, pn, nullptr);
+  const Partition ps = spatial_cvt(mesh, g, pn, nullptr);
+  const Partition part = cleanup(mesh, ps, nullptr).partition;
+  const PolyMesh coarse = extract_coarse_mesh(mesh, part);
+  const QuadMesh quads = quadrangulate(coarse);
+  ResampleParams p;
+  p.levels = 4;
+  p.untangle = 0;
+  const auto r0 = resample(mesh, part, coarse, quads, p);
+  p.untangle = 20;  // off by default (docs/resample.md: it raises fandisk's max)
+  p.threads = 1;
+  const auto r1 = resample(mesh, part, coarse, quads, p);
+  p.threads = 2;
+  const auto r2 = resample(mesh, part, coarse, quads, p);
+  const int f0 = fold_edges(r0.finest), f1 = fold_edges(r1.finest);
+  std::printf("bunny_small L=4: fold edges %d without untangling, %d with %d sweeps (input: %d)\n", f0, f1,
+              p.untangle, fold_edges(mesh));
+  EXPECT_EQ(fold_edges(mesh), 0);
+  EXPECT_GT(f0, 0);
+  EXPECT_LE(f1, f0 / 2);
+  // still on the input, same result for 1 and 2 threads
+  const TriangleSoup a = soup_from_mesh(mesh.mesh);
+  ClosestPointIndex idx(a);
+  const auto& fin = r1.surface.levels.back();
+  double on = 0;
+  for (const auto& q : fin.points) on = std::max(on, idx.distance(q));
+  EXPECT_LT(on, 1e-9 * referenced_bbox(a).diagonal());
+  ASSERT_EQ(fin.points.size(), r2.surface.levels.back().points.size());
+  for (std::size_t v = 0; v < fin.points.size(); ++v) ASSERT_EQ(fin.points[v], r2.surface.levels.back().points[v]);
+  // Hausdorff not worse by more than 5 %
+  HausdorffParams hp;
+  hp.samples = 100000;
+  const auto h0 = hausdorff(a, soup_from_quads(r0.surface.levels.back().points, r0.surface.levels.back().faces), hp);
+  const auto h1 = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
+  std::printf("  Hausdorff %.4f %% -> %.4f %%\n", 100 * h0.max / h0.diag_a, 100 * h1.max / h1.diag_a);
+  EXPECT_LE(h1.max, 1.05 * h0.max);
+}
+
 TEST(Resample, RejectsBadInput) {
   auto d = cube_sphere(6, 0.0);
   ResampleParams p;
