@@ -129,16 +129,20 @@ void relax_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& charts
 // 3D: the step is mapped to the chart through the input triangle the vertex lies in (as in
 // relax_in_charts) and the vertex is located back on the input, so it stays on the surface. A
 // move is kept only if it lowers the fold energy sum(max(0, kFoldCos - score)^2) of the quads
-// around the vertex and keeps the vertex within reach_factor x its shortest incident edge of
-// where it was placed (`untangle_reach`, 0 = no bound; halved up to 6 times, else dropped);
-// without that bound the moves raised the bunny's Hausdorff max. Chart borders never move, and a chart's quads read only its own free
+// around the vertex, does not raise the largest deviation of those quads' triangles from the
+// surface (3D distance between a triangle's centroid / edge midpoints and the surface point at
+// the same chart position), and keeps the vertex within reach_factor x its shortest incident
+// edge of where it was placed (`untangle_reach`, 0 = no bound); else the step is halved up to 6
+// times or dropped. Without the last two checks the moves raised the Hausdorff max (bunny,
+// fandisk with 20 degree features). Chart borders never move, and a chart's quads read only its own free
 // vertices and fixed border vertices, so charts run in parallel and the result does not depend
 // on the thread count.
 constexpr double kFoldCos = 0.0;
 int untangle_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& charts,
                        const std::vector<std::unique_ptr<ChartLocator>>& locators,
                        const std::vector<std::array<int, 4>>& faces, const std::vector<int>& face_chart,
-                       const std::vector<char>& on_border, int sweeps, double reach_factor, std::vector<Vec2>& vuv,
+                       const std::vector<std::array<Vec2, 4>>& corner_uv, const std::vector<char>& on_border,
+                       int sweeps, double reach_factor, std::vector<Vec2>& vuv,
                        std::vector<SurfacePoint>& where, std::vector<Vec3>& pos) {
   const int nv = int(vuv.size()), nf = int(faces.size());
   // unit input normal at each finest vertex: barycentric blend of area-weighted vertex normals
@@ -191,6 +195,27 @@ int untangle_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& char
         reach[q[j]] = std::min(reach[q[j]], reach_factor * l),
         reach[q[(j + 1) % 4]] = std::min(reach[q[(j + 1) % 4]], reach_factor * l);
     }
+  // how far quad f's triangles leave the surface: distance of each triangle's centroid to the
+  // surface point at the centroid of its corners' chart positions
+  auto deviation = [&](int f, const ChartLocator& loc) {
+    const auto& q = faces[f];
+    auto uv_of = [&](int v) {
+      for (int j = 0; j < 4; ++j)
+        if (q[j] == v) return on_border[v] ? corner_uv[f][j] : vuv[v];
+      return vuv[v];
+    };
+    double m = 0;
+    static constexpr double w[4][3] = {{1.0 / 3, 1.0 / 3, 1.0 / 3}, {0.5, 0.5, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5}};
+    for (const auto& t : split_quad(q, pos)) {
+      const Vec2 u0 = uv_of(t[0]), u1 = uv_of(t[1]), u2 = uv_of(t[2]);
+      for (const auto& s : w) {
+        const Vec2 u = u0 * s[0] + u1 * s[1] + u2 * s[2];
+        const Vec3 c = pos[t[0]] * s[0] + pos[t[1]] * s[1] + pos[t[2]] * s[2];
+        m = std::max(m, (loc.locate(mesh, u).position(mesh) - c).norm());
+      }
+    }
+    return m;
+  };
   auto energy = [&](int f) {  // how far quad f is from fold-free
     const double s = kFoldCos - score(f);
     return s > 0 ? s * s : 0.0;
@@ -218,11 +243,12 @@ int untangle_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& char
       for (int v : todo) {
         Vec3 cen(0, 0, 0);
         const int n = start[v + 1] - start[v];
-        double worst = 0;
+        double worst = 0, dev = 0;
         for (int i = start[v]; i < start[v + 1]; ++i) {
           const int f = inc[i] / 4, j = inc[i] % 4;
           cen += pos[faces[f][(j + 1) % 4]] + pos[faces[f][(j + 3) % 4]];
           worst += energy(f);
+          dev = std::max(dev, deviation(f, *locators[c]));
         }
         const Vec3 target = cen / double(2 * n);
         const int tri = where[v].tri;
@@ -249,9 +275,11 @@ int untangle_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& char
           const Vec3 np = sp.position(mesh);
           if ((np - pos0[v]).sqrnorm() > reach[v] * reach[v]) continue;
           vuv[v] = nu, where[v] = sp, pos[v] = np, nrm[v] = normal_at(sp);
-          double now = 0;
+          double now = 0, ndev = 0;
           for (int i = start[v]; i < start[v + 1]; ++i) now += energy(inc[i] / 4);
-          if (now < worst) {
+          if (now < worst)
+            for (int i = start[v]; i < start[v + 1]; ++i) ndev = std::max(ndev, deviation(inc[i] / 4, *locators[c]));
+          if (now < worst && ndev <= dev) {
             ++moves;
             break;
           }
@@ -574,7 +602,7 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
   if (p.relax > 0) relax_in_charts(mesh, charts, locators, finest_faces, face_chart, corner_uv, vchart, on_border,
                                    p.relax, vuv, where, finest);
   if (p.untangle > 0)
-    untangle_in_charts(mesh, charts, locators, finest_faces, face_chart, on_border, p.untangle, p.untangle_reach, vuv,
+    untangle_in_charts(mesh, charts, locators, finest_faces, face_chart, corner_uv, on_border, p.untangle, p.untangle_reach, vuv,
                        where, finest);
   const bool colors = !mesh.vertex_colors.empty();
   std::vector<Vec3> finest_colors(colors ? nv : 0);
@@ -661,7 +689,7 @@ NodeSpec make_resample_spec() {
   const ResampleParams d;
   NodeSpec s;
   s.type = "resample";
-  s.version = 3;  // 3: finest TriMesh split through valence-2 vertices, dividing edges split, stretch
+  s.version = 4;  // 3: finest TriMesh split through valence-2 vertices, dividing edges split, stretch; 4: untangle 20
   s.doc = "Catmull-Clark multiresolution surface over M_H0: regions parameterized over their coarse polygons, "
           "finest level placed on the input, analysis into levels + detail vectors";
   s.inputs = {{"mesh", "TriMesh", "the input surface (its vertex colors and texture coordinates are carried to every level)"},
@@ -683,7 +711,7 @@ NodeSpec make_resample_spec() {
               ParamSpec::integer("relax", d.relax, 0, 1000,
                                  "Gauss-Seidel sweeps relaxing the finest vertices inside their charts (0 = none)"),
               ParamSpec::integer("untangle", d.untangle, 0, 1000,
-                                 "sweeps moving the free vertices of folded finest quads towards their neighbours, on the input (0 = none; 20 recommended, see docs/resample.md)"),
+                                 "sweeps moving the free vertices of folded finest quads towards their neighbours, on the input (0 = none)"),
               ParamSpec::real("untangle_reach", d.untangle_reach, 0.0, 100.0,
                               "untangled vertices stay within this many of their shortest incident edge of where they were placed (0 = no bound)"),
               ParamSpec::integer("threads", d.threads, 0, 256, "0 = all cores; does not change results").no_effect()};

@@ -26,7 +26,7 @@ struct ResampleParams {
   ParamWeights weights = ParamWeights::MeanValue;       // interior parameterization weights
   ChartPolygon polygon = ChartPolygon::Ellipse;         // chart polygons (ellipse | arc-length | regular)
   int stretch = 3;  // stretch-minimizing reweighting rounds of each chart (ParameterizeParams), [0, 100]
-  int untangle = 0;  // sweeps untangling folded finest quads (docs/resample.md), [0, 1000]; off by default
+  int untangle = 20;  // sweeps untangling folded finest quads (docs/resample.md), [0, 1000]
   double untangle_reach = 0.5;  // bound of an untangled vertex's move, x its shortest incident edge (0 = none)
   int relax = 0;   // Gauss-Seidel sweeps relaxing the finest vertices in their charts, [0, 1000]
   int threads = 0;                                      // 0 = all cores; does not change results

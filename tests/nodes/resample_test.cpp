@@ -403,7 +403,7 @@ TEST(Resample, UntangleRemovesFoldsOnTheSmallBunny) {
   p.levels = 4;
   p.untangle = 0;
   const auto r0 = resample(mesh, part, coarse, quads, p);
-  p.untangle = 20;  // off by default (docs/resample.md: it raises fandisk's max)
+  p.untangle = ResampleParams{}.untangle;
   p.threads = 1;
   const auto r1 = resample(mesh, part, coarse, quads, p);
   p.threads = 2;
@@ -423,13 +423,13 @@ TEST(Resample, UntangleRemovesFoldsOnTheSmallBunny) {
   EXPECT_LT(on, 1e-9 * referenced_bbox(a).diagonal());
   ASSERT_EQ(fin.points.size(), r2.surface.levels.back().points.size());
   for (std::size_t v = 0; v < fin.points.size(); ++v) ASSERT_EQ(fin.points[v], r2.surface.levels.back().points[v]);
-  // Hausdorff not worse by more than 5 %
+  // the symmetric Hausdorff max does not rise
   HausdorffParams hp;
   hp.samples = 100000;
   const auto h0 = hausdorff(a, soup_from_quads(r0.surface.levels.back().points, r0.surface.levels.back().faces), hp);
   const auto h1 = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
   std::printf("  Hausdorff %.4f %% -> %.4f %%\n", 100 * h0.max / h0.diag_a, 100 * h1.max / h1.diag_a);
-  EXPECT_LE(h1.max, 1.05 * h0.max);
+  EXPECT_LE(h1.max, h0.max * (1 + 1e-9));
 }
 
 TEST(Resample, RejectsBadInput) {
