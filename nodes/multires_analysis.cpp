@@ -511,7 +511,7 @@ std::vector<Vec3> least_squares_coarsen(const CatmarkHierarchy& h, int level, co
   std::array<char, 3> col_ok{0, 0, 0};
   tbb::parallel_for(0, 3, [&](int c) {
     Eigen::ConjugateGradient<NormalOperator, Eigen::Lower | Eigen::Upper, NormalDiagonal> cg;
-    cg.setTolerance(1e-10);
+    cg.setTolerance(1e-8);
     cg.setMaxIterations(2000);
     cg.compute(a);
     if (cg.info() != Eigen::Success) return;
