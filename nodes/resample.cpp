@@ -689,7 +689,7 @@ NodeSpec make_resample_spec() {
   const ResampleParams d;
   NodeSpec s;
   s.type = "resample";
-  s.version = 4;  // 3: finest TriMesh split through valence-2 vertices, dividing edges split, stretch; 4: untangle 20
+  s.version = 5;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8
   s.doc = "Catmull-Clark multiresolution surface over M_H0: regions parameterized over their coarse polygons, "
           "finest level placed on the input, analysis into levels + detail vectors";
   s.inputs = {{"mesh", "TriMesh", "the input surface (its vertex colors and texture coordinates are carried to every level)"},
