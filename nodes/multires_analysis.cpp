@@ -82,8 +82,12 @@ struct generic_product_impl<patina::NormalOperator, Rhs, SparseShape, DenseShape
   using Scalar = typename Product<patina::NormalOperator, Rhs>::Scalar;
   template <typename Dest>
   static void scaleAndAddTo(Dest& dst, const patina::NormalOperator& op, const Rhs& rhs, const Scalar& alpha) {
-    const Eigen::VectorXd r = op.rt().transpose() * rhs;  // R x
-    dst.noalias() += alpha * (op.rt() * r);                // R^T (R x)
+    // R x into a per-thread buffer: a fresh vector per CG step (2.9 MB on the bunny) costs
+    // page faults every iteration
+    thread_local Eigen::VectorXd r;
+    r.resize(op.rt().cols());
+    r.noalias() = op.rt().transpose() * rhs;  // R x
+    dst.noalias() += alpha * (op.rt() * r);   // R^T (R x)
   }
 };
 }  // namespace internal
