@@ -24,6 +24,53 @@ EdgeKey key(int a, int b) { return {std::min(a, b), std::max(a, b)}; }
 
 double cross2(const Vec2& a, const Vec2& b) { return a[0] * b[1] - a[1] * b[0]; }
 
+// Quads around each finest vertex: inc[start[v] .. start[v + 1]) lists 4 f + j for every quad
+// f whose corner j is v.
+struct VertexQuads {
+  std::vector<int> start, inc;
+  VertexQuads(int nv, const std::vector<std::array<int, 4>>& faces) : start(nv + 1, 0), inc(4 * faces.size()) {
+    for (const auto& f : faces)
+      for (int v : f) ++start[v + 1];
+    for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int f = 0; f < int(faces.size()); ++f)
+      for (int j = 0; j < 4; ++j) inc[fill[faces[f][j]]++] = 4 * f + j;
+  }
+  //! centroid of v's edge neighbours in 3D (each counted once per incident quad)
+  Vec3 neighbour_centroid(int v, const std::vector<std::array<int, 4>>& faces, const std::vector<Vec3>& pos) const {
+    Vec3 cen(0, 0, 0);
+    for (int i = start[v]; i < start[v + 1]; ++i) {
+      const int f = inc[i] / 4, j = inc[i] % 4;
+      cen += pos[faces[f][(j + 1) % 4]] + pos[faces[f][(j + 3) % 4]];
+    }
+    return cen / double(2 * (start[v + 1] - start[v]));
+  }
+};
+
+// The chart step for a 3D move d of a vertex lying in chart triangle `tri`: d's part in the
+// plane of that (input) triangle, mapped through the triangle's chart image (one linear step).
+// False for a degenerate triangle.
+bool chart_step(const RegionChart& ch, int tri, const Vec3& d, Vec2& du) {
+  const auto& t = ch.tris[tri];
+  const Vec3 p0 = ch.pos[t[0]];
+  const Vec3 e1 = ch.pos[t[1]] - p0, e2 = ch.pos[t[2]] - p0;
+  const double a11 = OpenMesh::dot(e1, e1), a12 = OpenMesh::dot(e1, e2), a22 = OpenMesh::dot(e2, e2);
+  const double det = a11 * a22 - a12 * a12;
+  if (!(det > 1e-12 * a11 * a22)) return false;
+  const double b1 = OpenMesh::dot(e1, d), b2 = OpenMesh::dot(e2, d);
+  const double al = (b1 * a22 - b2 * a12) / det, be = (a11 * b2 - a12 * b1) / det;
+  du = (ch.uv[t[1]] - ch.uv[t[0]]) * al + (ch.uv[t[2]] - ch.uv[t[0]]) * be;
+  return true;
+}
+
+// strictly inside the chart polygon (by 1e-9)
+bool inside_chart(const RegionChart& ch, const Vec2& u) {
+  const int k = ch.sides;
+  for (int i = 0; i < k; ++i)
+    if (cross2(ch.corners[(i + 1) % k] - ch.corners[i], u - ch.corners[i]) <= 1e-9) return false;
+  return true;
+}
+
 // Relaxation of the finest vertices inside their charts (docs/resample.md, "Relaxation"):
 // Gauss-Seidel sweeps, chart by chart (charts share only fixed border vertices, so charts run
 // in parallel and the result does not depend on the thread count). Each free vertex moves in
@@ -38,15 +85,9 @@ void relax_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& charts
                      const std::vector<char>& on_border, int iterations, std::vector<Vec2>& vuv,
                      std::vector<SurfacePoint>& where, std::vector<Vec3>& pos) {
   const int nv = int(vuv.size()), nf = int(faces.size());
-  std::vector<int> start(nv + 1, 0), inc(4 * std::size_t(nf));
-  for (const auto& f : faces)
-    for (int v : f) ++start[v + 1];
-  for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (int f = 0; f < nf; ++f)
-      for (int j = 0; j < 4; ++j) inc[fill[faces[f][j]]++] = 4 * f + j;
-  }
+  const VertexQuads vq(nv, faces);
+  const auto& start = vq.start;
+  const auto& inc = vq.inc;
   auto corner = [&](int f, int j) {
     const int w = faces[f][j];
     return on_border[w] ? corner_uv[f][j] : vuv[w];
@@ -63,15 +104,7 @@ void relax_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& charts
   tbb::parallel_for(std::size_t(0), charts.size(), [&](std::size_t c) {
     if (free_of[c].empty()) return;
     const RegionChart& ch = charts[c];
-    const int k = ch.sides;
     const double sigma = area[c] >= 0 ? 1.0 : -1.0;
-    std::vector<Vec2> pc(k + 1);
-    for (int i = 0; i <= k; ++i) pc[i] = ch.corners[i % k];
-    auto inside = [&](const Vec2& u) {
-      for (int i = 0; i < k; ++i)
-        if (cross2(pc[i + 1] - pc[i], u - pc[i]) <= 1e-9) return false;
-      return true;
-    };
     auto score = [&](int f) {  // smallest corner cross product of quad f in the chart
       std::array<Vec2, 4> q{corner(f, 0), corner(f, 1), corner(f, 2), corner(f, 3)};
       double m = 1e300;
@@ -81,29 +114,15 @@ void relax_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& charts
     std::vector<double> before;
     for (int it = 0; it < iterations; ++it)
       for (int v : free_of[c]) {
-        Vec3 cen(0, 0, 0);
-        const int n = start[v + 1] - start[v];
-        for (int i = start[v]; i < start[v + 1]; ++i) {
-          const int f = inc[i] / 4, j = inc[i] % 4;
-          cen += pos[faces[f][(j + 1) % 4]] + pos[faces[f][(j + 3) % 4]];
-        }
-        const Vec3 d = cen / double(2 * n) - pos[v];
         const int tri = where[v].tri;
-        const auto& t = ch.tris[tri];
-        const Vec3 p0 = ch.pos[t[0]];
-        const Vec3 e1 = ch.pos[t[1]] - p0, e2 = ch.pos[t[2]] - p0;
-        const double a11 = OpenMesh::dot(e1, e1), a12 = OpenMesh::dot(e1, e2), a22 = OpenMesh::dot(e2, e2);
-        const double det = a11 * a22 - a12 * a12;
-        if (!(det > 1e-12 * a11 * a22)) continue;
-        const double b1 = OpenMesh::dot(e1, d), b2 = OpenMesh::dot(e2, d);
-        const double al = (b1 * a22 - b2 * a12) / det, be = (a11 * b2 - a12 * b1) / det;
-        Vec2 du = (ch.uv[t[1]] - ch.uv[t[0]]) * al + (ch.uv[t[2]] - ch.uv[t[0]]) * be;
+        Vec2 du;
+        if (!chart_step(ch, tri, vq.neighbour_centroid(v, faces, pos) - pos[v], du)) continue;
         const Vec2 old = vuv[v];
         before.clear();
         for (int i = start[v]; i < start[v + 1]; ++i) before.push_back(score(inc[i] / 4));
         for (int s = 0; s < 4; ++s, du *= 0.5) {
           const Vec2 nu = old + du;
-          if (!inside(nu)) continue;
+          if (!inside_chart(ch, nu)) continue;
           vuv[v] = nu;
           bool ok = true;
           for (int i = start[v]; i < start[v + 1] && ok; ++i) {
@@ -164,15 +183,9 @@ int untangle_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& char
   };
   std::vector<Vec3> nrm(nv);
   for (int v = 0; v < nv; ++v) nrm[v] = normal_at(where[v]);
-  std::vector<int> start(nv + 1, 0), inc(4 * std::size_t(nf));
-  for (const auto& f : faces)
-    for (int v : f) ++start[v + 1];
-  for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (int f = 0; f < nf; ++f)
-      for (int j = 0; j < 4; ++j) inc[fill[faces[f][j]]++] = 4 * f + j;
-  }
+  const VertexQuads vq(nv, faces);
+  const auto& start = vq.start;
+  const auto& inc = vq.inc;
   std::vector<std::vector<int>> quads_of(charts.size());
   for (int f = 0; f < nf; ++f) quads_of[face_chart[f]].push_back(f);
   auto score = [&](int f) {  // worst cosine of the quad's two triangles (as split_quad splits it) with the input normal
@@ -223,12 +236,6 @@ int untangle_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& char
   std::vector<int> moved(charts.size(), 0);
   tbb::parallel_for(std::size_t(0), charts.size(), [&](std::size_t c) {
     const RegionChart& ch = charts[c];
-    const int k = ch.sides;
-    auto inside = [&](const Vec2& u) {
-      for (int i = 0; i < k; ++i)
-        if (cross2(ch.corners[(i + 1) % k] - ch.corners[i], u - ch.corners[i]) <= 1e-9) return false;
-      return true;
-    };
     std::vector<int> todo, check = quads_of[c];  // sweep 0 checks every quad, later sweeps those around the last todo
     for (int it = 0; it < sweeps; ++it) {
       todo.clear();
@@ -241,35 +248,21 @@ int untangle_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& char
       todo.erase(std::unique(todo.begin(), todo.end()), todo.end());
       int moves = 0;
       for (int v : todo) {
-        Vec3 cen(0, 0, 0);
-        const int n = start[v + 1] - start[v];
         double worst = 0, dev = 0;
         for (int i = start[v]; i < start[v + 1]; ++i) {
-          const int f = inc[i] / 4, j = inc[i] % 4;
-          cen += pos[faces[f][(j + 1) % 4]] + pos[faces[f][(j + 3) % 4]];
-          worst += energy(f);
-          dev = std::max(dev, deviation(f, *locators[c]));
+          worst += energy(inc[i] / 4);
+          dev = std::max(dev, deviation(inc[i] / 4, *locators[c]));
         }
-        const Vec3 target = cen / double(2 * n);
         const int tri = where[v].tri;
-        // chart step towards the target: the tangential residual mapped through the input triangle
-        // the vertex lies in (one linear step)
-        const Vec3 d = target - pos[v];
-        const auto& t = ch.tris[tri];
-        const Vec3 p0 = ch.pos[t[0]];
-        const Vec3 e1 = ch.pos[t[1]] - p0, e2 = ch.pos[t[2]] - p0;
-        const double a11 = OpenMesh::dot(e1, e1), a12 = OpenMesh::dot(e1, e2), a22 = OpenMesh::dot(e2, e2);
-        const double det = a11 * a22 - a12 * a12;
-        if (!(det > 1e-12 * a11 * a22)) continue;
-        const double b1 = OpenMesh::dot(e1, d), b2 = OpenMesh::dot(e2, d);
-        const double al = (b1 * a22 - b2 * a12) / det, be = (a11 * b2 - a12 * b1) / det;
-        Vec2 du = (ch.uv[t[1]] - ch.uv[t[0]]) * al + (ch.uv[t[2]] - ch.uv[t[0]]) * be;
+        // chart step towards the centroid of the edge neighbours
+        Vec2 du;
+        if (!chart_step(ch, tri, vq.neighbour_centroid(v, faces, pos) - pos[v], du)) continue;
         const Vec2 old_uv = vuv[v];
         const SurfacePoint old_where = where[v];
         const Vec3 old_pos = pos[v], old_n = nrm[v];
         for (int s = 0; s < 7; ++s, du *= 0.5) {
           const Vec2 nu = old_uv + du;
-          if (!inside(nu)) continue;
+          if (!inside_chart(ch, nu)) continue;
           const SurfacePoint sp = locators[c]->locate_hinted(mesh, nu, tri);
           if (sp.tri < 0) continue;
           const Vec3 np = sp.position(mesh);
