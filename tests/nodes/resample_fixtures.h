@@ -12,8 +12,16 @@
 #include <string>
 #include <vector>
 
+#include "nodes/cleanup.h"
+#include "nodes/detect_features.h"
 #include "nodes/domain.h"
+#include "nodes/extract.h"
 #include "nodes/multires_analysis.h"
+#include "nodes/normal_cvt.h"
+#include "nodes/quadrangulate.h"
+#include "nodes/sample_regions.h"
+#include "nodes/smooth_normals.h"
+#include "nodes/spatial_cvt.h"
 #include "nodes/types.h"
 
 namespace patina::testing {
@@ -33,6 +41,36 @@ struct Domain {
   PolyMesh coarse;
   QuadMesh quads;
 };
+
+// The shape path of graphs/shape.yaml up to M_H0 (smooth normals, normal-CVT, sample regions,
+// spatial-CVT, cleanup, extract, quadrangulate, node defaults) on data/NAME, with feature
+// constraints at `feature_deg` (< 0: none) in `features`; computed once per process and name.
+struct ShapeDomain : Domain {
+  Constraints features;
+  bool has_features = false;
+};
+inline const ShapeDomain& shape_domain(const std::string& name, double feature_deg = -1) {
+  static std::map<std::pair<std::string, double>, ShapeDomain> cache;
+  auto [it, fresh] = cache.try_emplace({name, feature_deg});
+  ShapeDomain& d = it->second;
+  if (!fresh) return d;
+  d.mesh = read_mesh(std::string(PATINA_SOURCE_DIR) + "/data/" + name);
+  d.has_features = feature_deg >= 0;
+  if (d.has_features) {
+    DetectFeaturesParams fp;
+    fp.angle_deg = feature_deg;
+    d.features = detect_features(d.mesh, nullptr, fp);
+  }
+  const Constraints* c = d.has_features ? &d.features : nullptr;
+  const FaceField n = smooth_normals(d.mesh);
+  const Partition pn = normal_cvt(d.mesh, n, c);
+  const Generators g = sample_regions(d.mesh, pn, c);
+  const Partition ps = spatial_cvt(d.mesh, g, pn, c);
+  d.partition = cleanup(d.mesh, ps, c).partition;
+  d.coarse = extract_coarse_mesh(d.mesh, d.partition, c);
+  d.quads = quadrangulate(d.coarse);
+  return d;
+}
 
 // M_H0 = one Catmull-Clark step of M_B (what the domain helper's quadrangulate does for an
 // all-quad M_B)

@@ -10,19 +10,10 @@
 
 #include <gtest/gtest.h>
 
-#include "nodes/cleanup.h"
-#include "nodes/detect_features.h"
-#include "nodes/extract.h"
 #include "nodes/hausdorff.h"
-#include "nodes/mesh_io.h"
 #include "nodes/mesh_measures.h"
-#include "nodes/multires_analysis.h"
-#include "nodes/normal_cvt.h"
-#include "nodes/quadrangulate.h"
 #include "nodes/resample.h"
-#include "nodes/sample_regions.h"
-#include "nodes/smooth_normals.h"
-#include "nodes/spatial_cvt.h"
+#include "tests/nodes/resample_fixtures.h"
 
 namespace patina {
 namespace {
@@ -35,17 +26,13 @@ double point_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
 }
 
 TEST(ResampleScans, FandiskSharpEdgesStaySharp) {
-  const TriMesh mesh = read_mesh(std::string(PATINA_SOURCE_DIR) + "/data/fandisk.obj");
-  DetectFeaturesParams fp;
-  fp.angle_deg = 20;  // fandisk's shallow creases are 20-25 deg; its smooth parts stay below 15
-  const Constraints features = detect_features(mesh, nullptr, fp);
-  const FaceField n = smooth_normals(mesh);
-  const Partition pn = normal_cvt(mesh, n, &features);
-  const Generators g = sample_regions(mesh, pn, &features);
-  const Partition ps = spatial_cvt(mesh, g, pn, &features);
-  const Partition part = cleanup(mesh, ps, &features).partition;
-  const PolyMesh coarse = extract_coarse_mesh(mesh, part, &features);
-  const QuadMesh quads = quadrangulate(coarse);
+  // fandisk's shallow creases are 20-25 deg; its smooth parts stay below 15
+  const auto& d = testing::shape_domain("fandisk.obj", 20);
+  const TriMesh& mesh = d.mesh;
+  const Constraints& features = d.features;
+  const Partition& part = d.partition;
+  const PolyMesh& coarse = d.coarse;
+  const QuadMesh& quads = d.quads;
   ResampleParams p;
   p.levels = 4;
   const auto r = resample(mesh, part, coarse, quads, p);

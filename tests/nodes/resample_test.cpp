@@ -321,14 +321,11 @@ TEST(Resample, TextureCoordinatesAreCarriedToEveryLevel) {
 
 // the whole shape path on a real scan: segmentation, M_B, M_H0 (other modules), resample
 TEST(Resample, SmallBunnyThroughThePipeline) {
-  TriMesh mesh = read_mesh(std::string(PATINA_SOURCE_DIR) + "/data/bunny_small.obj");
-  const FaceField n = smooth_normals(mesh);
-  const Partition pn = normal_cvt(mesh, n, nullptr);
-  const Generators g = sample_regions(mesh, pn, nullptr);
-  const Partition ps = spatial_cvt(mesh, g, pn, nullptr);
-  const Partition part = cleanup(mesh, ps, nullptr).partition;
-  const PolyMesh coarse = extract_coarse_mesh(mesh, part);
-  const QuadMesh quads = quadrangulate(coarse);
+  const auto& d = testing::shape_domain("bunny_small.obj");
+  const TriMesh& mesh = d.mesh;
+  const Partition& part = d.partition;
+  const PolyMesh& coarse = d.coarse;
+  const QuadMesh& quads = d.quads;
   ResampleParams p;
   p.levels = 4;
   auto r = resample(mesh, part, coarse, quads, p);
@@ -391,14 +388,11 @@ int fold_edges(const TriMesh& t) {
 }
 
 TEST(Resample, UntangleRemovesFoldsOnTheSmallBunny) {
-  TriMesh mesh = read_mesh(std::string(PATINA_SOURCE_DIR) + "/data/bunny_small.obj");
-  const FaceField n = smooth_normals(mesh);
-  const Partition pn = normal_cvt(mesh, n, nullptr);
-  const Generators g = sample_regions(mesh, pn, nullptr);
-  const Partition ps = spatial_cvt(mesh, g, pn, nullptr);
-  const Partition part = cleanup(mesh, ps, nullptr).partition;
-  const PolyMesh coarse = extract_coarse_mesh(mesh, part);
-  const QuadMesh quads = quadrangulate(coarse);
+  const auto& d = testing::shape_domain("bunny_small.obj");
+  const TriMesh& mesh = d.mesh;
+  const Partition& part = d.partition;
+  const PolyMesh& coarse = d.coarse;
+  const QuadMesh& quads = d.quads;
   ResampleParams p;
   p.levels = 4;
   p.untangle = 0;
