@@ -451,28 +451,24 @@ class Builder {
       throw InvalidInput("viewer: " + std::to_string(uvs.size()) + " corner uvs for " +
                          std::to_string(tris.size()) + " triangles (want 3 per triangle)");
     }
-    auto points = vtkSmartPointer<vtkPoints>::New();
-    points->SetDataTypeToDouble();
+    std::vector<Vec3> corners;
+    std::vector<std::array<int, 3>> corner_tris(tris.size());
+    corners.reserve(3 * tris.size());
     auto tc = vtkSmartPointer<vtkFloatArray>::New();
     tc->SetName("uv");
     tc->SetNumberOfComponents(2);
-    auto polys = vtkSmartPointer<vtkCellArray>::New();
-    for (std::size_t f = 0; f < tris.size(); ++f) {
-      vtkIdType ids[3];
+    for (std::size_t f = 0; f < tris.size(); ++f)
       for (int k = 0; k < 3; ++k) {
-        int v = tris[f][k];
+        const int v = tris[f][k];
         if (v < 0 || static_cast<std::size_t>(v) >= pts.size()) {
           throw InvalidInput("viewer: triangle " + std::to_string(f) + " uses vertex " + std::to_string(v) +
                              " of " + std::to_string(pts.size()));
         }
-        ids[k] = points->InsertNextPoint(pts[v][0], pts[v][1], pts[v][2]);
+        corner_tris[f][k] = int(corners.size());
+        corners.push_back(pts[v]);
         tc->InsertNextTuple2(uvs[3 * f + k][0], uvs[3 * f + k][1]);
       }
-      polys->InsertNextCell(3, ids);
-    }
-    auto pd = vtkSmartPointer<vtkPolyData>::New();
-    pd->SetPoints(points);
-    pd->SetPolys(polys);
+    auto pd = triangles_polydata(corners, corner_tris, "textured mesh");
     pd->GetPointData()->SetTCoords(tc);
     return pd;
   }
