@@ -1,6 +1,7 @@
 // The `patina` command: run graphs, list nodes, export intermediates, manage the cache.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -47,7 +48,8 @@ ExecOptions exec_options(const CommonOptions& o) {
   return e;
 }
 
-std::pair<std::string, std::string> resolve_node_port(const Graph& g, const Registry& r, const std::string& spec) {
+std::pair<std::string, std::string> resolve_node_port(const Graph& g, const Registry& r, const std::string& spec,
+                                                      const std::string& ext) {
   auto dot = spec.find('.');
   std::string id = spec.substr(0, dot), port = dot == std::string::npos ? "" : spec.substr(dot + 1);
   const NodeDecl* d = g.node(id);
@@ -59,6 +61,14 @@ std::pair<std::string, std::string> resolve_node_port(const Graph& g, const Regi
     throw ConfigError("--node " + spec + ": no node '" + id + "' in " + g.file.filename().string() + " (nodes: " + list + ")");
   }
   const NodeSpec* ns = r.node(d->type);
+  std::string lext = ext;
+  std::transform(lext.begin(), lext.end(), lext.begin(), ::tolower);
+  if (port.empty() && ns->outputs.size() > 1 && !lext.empty())
+    for (const auto& p : ns->outputs)
+      if (r.exporter(p.type, lext) || r.context_exporter(p.type, lext)) {
+        port = p.name;
+        break;
+      }
   if (port.empty()) {
     if (ns->outputs.size() != 1) {
       std::string list;
@@ -299,7 +309,7 @@ int main(int argc, char** argv) {
     }
     if (*exp) {
       Graph g = load(exp_o, registry);
-      auto [id, port] = resolve_node_port(g, registry, exp_node);
+      auto [id, port] = resolve_node_port(g, registry, exp_node, fs::path(exp_file).extension().string());
       Cache c(cache_dir_for(exp_o));
       Executor ex(registry, c);
       auto eo = exec_options(exp_o);

@@ -160,6 +160,31 @@ TEST(Cli, PatinaStartsWithoutVtkOrOpenImageIo) {
   EXPECT_EQ(libs.find("libOpenImageIO"), std::string::npos) << libs;
 }
 
+// The export form: `patina export GRAPH --node RESAMPLE_ID FILE.obj` writes the finest
+// level (and every level beside it). A node with several outputs given without .PORT means its
+// first output that can write the file's extension; with none, the error lists the ports.
+TEST(Cli, ExportWithANodeIdWritesTheOutputThatTakesTheExtension) {
+  const fs::path tmp = temp_dir("cli_export_node");
+  const std::string common = "'" + (source_dir() / "graphs/shape.yaml").string() + "' -q --input mesh='" +
+                             (source_dir() / "data/bunny_small.obj").string() + "' --cache-dir '" +
+                             (tmp / "cache").string() + "' --node surface ";
+  auto r = run_patina("export " + common + "'" + (tmp / "small.obj").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"small.obj", "small.L0.obj", "small.L3.obj"}) EXPECT_TRUE(fs::exists(tmp / f)) << f;
+  // the finest level: 64 quads per M_H0 quad (M_H0 = small.L0.obj)
+  auto faces = [](const fs::path& p) {
+    std::ifstream in(p);
+    int n = 0;
+    for (std::string l; std::getline(in, l);) n += l.rfind("f ", 0) == 0;
+    return n;
+  };
+  EXPECT_GT(faces(tmp / "small.L0.obj"), 0);
+  EXPECT_EQ(faces(tmp / "small.obj"), 64 * faces(tmp / "small.L0.obj"));
+  r = run_patina("export " + common + "'" + (tmp / "small.png").string() + "'");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("write surface.PORT (surface, finest)"), std::string::npos) << r.err;
+}
+
 // Images go through the plugin: the paint graph reads a texture and writes an atlas PNG.
 TEST(Cli, ImagesLoadThroughThePlugin) {
   const fs::path tmp = temp_dir("cli_image");
