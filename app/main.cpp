@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "app/cli.h"
+#include "framework/allocator.h"
 #include "framework/errors.h"
 #include "framework/report.h"
 #include "framework/sweep.h"
@@ -152,6 +153,7 @@ using namespace patina;
 using namespace patina::app;
 
 int main(int argc, char** argv) {
+  patina::tune_allocator();
   forward_to_viewer(argc, argv);
   Registry registry;
   try {
