@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <tuple>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -74,10 +75,22 @@ std::array<std::array<int, 3>, 2> split_quad(const std::array<int, 4>& q,
   auto diag_sq = [&](int u, int v) {
     return sq_length(points[std::min(u, v)], points[std::max(u, v)]);
   };
+  // normal of the oriented triangle (a, b, c), computed from its smallest vertex id (a
+  // rotation keeps the orientation; the reversed triangle gives exactly the negated normal)
+  auto normal = [&](int a, int b, int c) {
+    if (b < a && b < c) std::tie(a, b, c) = std::make_tuple(b, c, a);
+    else if (c < a && c < b) std::tie(a, b, c) = std::make_tuple(c, a, b);
+    return OpenMesh::cross(points[b] - points[a], points[c] - points[a]);
+  };
+  // a diagonal is valid when its two triangles face the same way (a non-convex quad has one)
+  const bool ok02 = OpenMesh::dot(normal(q[0], q[1], q[2]), normal(q[0], q[2], q[3])) > 0;
+  const bool ok13 = OpenMesh::dot(normal(q[0], q[1], q[3]), normal(q[1], q[2], q[3])) > 0;
   const double d02 = diag_sq(q[0], q[2]);
   const double d13 = diag_sq(q[1], q[3]);
   bool use02;
-  if (d02 != d13) {
+  if (ok02 != ok13) {
+    use02 = ok02;
+  } else if (d02 != d13) {
     use02 = d02 < d13;
   } else {
     const int smallest = std::min(std::min(q[0], q[1]), std::min(q[2], q[3]));

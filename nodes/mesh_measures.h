@@ -26,9 +26,12 @@ struct TriangleSoup {
 //! The triangles of an OpenMesh mesh, vertex ids kept.
 TriangleSoup soup_from_mesh(const OMesh& mesh);
 
-//! Splits quad (q0 q1 q2 q3) into two triangles along its shorter diagonal, keeping the
-//! orientation. The choice depends only on the set of corners, not on which corner the quad
-//! starts at nor on its orientation: lengths are compared exactly (the squared length is
+//! Splits quad (q0 q1 q2 q3) into two triangles, keeping the orientation: along the diagonal
+//! whose two triangles face the same way (positive dot product of their normals) when only one
+//! does (a non-convex quad: the other diagonal runs outside it and one of its triangles is
+//! flipped), else along the shorter diagonal. The choice depends only on the set of corners,
+//! not on which corner the quad starts at nor on its orientation: each triangle normal is
+//! evaluated from its smallest vertex id, lengths are compared exactly (the squared length is
 //! evaluated with the diagonal's smaller vertex id first), and an exact tie picks the
 //! diagonal containing the smallest vertex id.
 std::array<std::array<int, 3>, 2> split_quad(const std::array<int, 4>& q,

@@ -283,7 +283,7 @@ NodeSpec make_metrics_spec() {
   const MetricsParams d;
   NodeSpec s;
   s.type = "metrics";
-  s.version = 3;  // 2: two-sided error field; 3: at least half the samples on edges and faces
+  s.version = 4;  // 2: two-sided error field; 3: at least half the samples on edges and faces; 4: non-convex quads split through their reflex corner
   s.doc = "Hausdorff distance (Metro-style), volume ratio, face counts, M_H0 shape/valence "
           "histograms of an output surface against the input mesh";
   s.inputs = {

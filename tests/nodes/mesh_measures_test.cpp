@@ -113,15 +113,21 @@ TEST(Volume, RejectsBadIds) {
   }
 }
 
-TEST(SplitQuad, ShorterDiagonalIndependentOfStartAndOrientation) {
+TEST(SplitQuad, ValidThenShorterDiagonalIndependentOfStartAndOrientation) {
   std::mt19937_64 g(3);
   std::uniform_real_distribution<double> u(-0.4, 0.4);
+  int nonconvex = 0;
   for (int trial = 0; trial < 200; ++trial) {
     std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
     for (auto& x : p) x += Vec3(u(g), u(g), u(g));
     std::array<int, 4> q = {0, 1, 2, 3};
     const auto ref = canonical(split_quad(q, p));
-    const bool d02 = (p[0] - p[2]).sqrnorm() < (p[1] - p[3]).sqrnorm();
+    auto nrm = [&](int a, int b, int c) { return OpenMesh::cross(p[b] - p[a], p[c] - p[a]); };
+    const bool ok02 = OpenMesh::dot(nrm(0, 1, 2), nrm(0, 2, 3)) > 0;
+    const bool ok13 = OpenMesh::dot(nrm(0, 1, 3), nrm(1, 2, 3)) > 0;
+    nonconvex += ok02 != ok13;
+    // the diagonal whose triangles face the same way, else the shorter one
+    const bool d02 = ok02 != ok13 ? ok02 : (p[0] - p[2]).sqrnorm() < (p[1] - p[3]).sqrnorm();
     for (const auto& t : ref) {
       const bool has02 = std::count(t.begin(), t.end(), 0) && std::count(t.begin(), t.end(), 2);
       const bool has13 = std::count(t.begin(), t.end(), 1) && std::count(t.begin(), t.end(), 3);
@@ -133,6 +139,13 @@ TEST(SplitQuad, ShorterDiagonalIndependentOfStartAndOrientation) {
       const std::array<int, 4> rev = {rot[0], rot[3], rot[2], rot[1]};
       EXPECT_EQ(canonical(split_quad(rev, p)), reversed(ref));
     }
+  }
+  EXPECT_GT(nonconvex, 0);  // the random quads include non-convex ones
+  // a dart (reflex corner 3): the shorter diagonal 0-2 runs outside it, so 1-3 is taken
+  const std::vector<Vec3> dart = {{-1, 0, 0}, {0, 3, 0}, {1, 0, 0}, {0, 0.5, 0}};
+  for (const auto& t : split_quad({0, 3, 2, 1}, dart)) {
+    EXPECT_TRUE(std::count(t.begin(), t.end(), 1) && std::count(t.begin(), t.end(), 3));
+    EXPECT_GT(OpenMesh::cross(dart[t[1]] - dart[t[0]], dart[t[2]] - dart[t[0]])[2], 0);  // both kept counter-clockwise
   }
   // exact tie (a square): the diagonal through the smallest vertex id
   const std::vector<Vec3> sq = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 0}};
