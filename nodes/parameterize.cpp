@@ -103,6 +103,100 @@ std::optional<RegionEllipse> region_ellipse(const PolyMesh& c, int cf) {
   return r;
 }
 
+// A polygon with the region's corner angles (docs/resample.md, "Angle polygon"): the interior
+// angle at each corner measured on the surface between its two chains (directions to the chain
+// points a quarter of each chain's length away, signed about the boundary's Newell normal),
+// scaled to sum to (k - 2) pi and kept in [10 deg, 135 deg]; side lengths as close to the
+// chains' arc lengths as closing the polygon allows (least squares relative to each length,
+// two linear constraints). nullopt when the chains carry no points or a side would shrink to
+// under a fifth of its length.
+std::optional<std::vector<Vec2>> angle_polygon(const PolyMesh& c, int cf, const std::vector<double>& len) {
+  const int k = int(c.faces[cf].size());
+  std::vector<std::vector<Vec3>> side(k);
+  Vec3 nrm(0, 0, 0);
+  for (int i = 0; i < k; ++i) {
+    const int e = i < int(c.face_edges[cf].size()) ? c.face_edges[cf][i] : -1;
+    if (e < 0 || e >= int(c.edges.size()) || c.edges[e].chain_points.size() < 2) return std::nullopt;
+    side[i] = c.edges[e].chain_points;
+    const bool backward = cf < int(c.face_edge_forward.size()) && i < int(c.face_edge_forward[cf].size()) &&
+                          !c.face_edge_forward[cf][i];
+    if (backward) std::reverse(side[i].begin(), side[i].end());
+    for (std::size_t j = 0; j + 1 < side[i].size(); ++j) nrm += OpenMesh::cross(side[i][j], side[i][j + 1]);
+  }
+  if (!(nrm.norm() > 0)) return std::nullopt;
+  nrm.normalize();
+  // the point at arc length `at` along a polyline
+  auto along = [](const std::vector<Vec3>& pl, double at) {
+    for (std::size_t j = 1; j < pl.size(); ++j) {
+      const double l = (pl[j] - pl[j - 1]).norm();
+      if (l >= at) return pl[j - 1] + (pl[j] - pl[j - 1]) * (l > 0 ? at / l : 0.0);
+      at -= l;
+    }
+    return pl.back();
+  };
+  std::vector<double> theta(k);
+  double sum = 0;
+  for (int i = 0; i < k; ++i) {
+    const auto& out = side[i];
+    std::vector<Vec3> in(side[(i + k - 1) % k].rbegin(), side[(i + k - 1) % k].rend());
+    const Vec3 o = along(out, 0.25 * len[i]) - out.front();
+    const Vec3 n = along(in, 0.25 * len[(i + k - 1) % k]) - in.front();
+    double t = std::atan2(OpenMesh::dot(OpenMesh::cross(o, n), nrm), OpenMesh::dot(o, n));
+    if (t < 0) t += 2 * M_PI;
+    theta[i] = std::isfinite(t) ? t : M_PI * (k - 2) / k;
+    sum += theta[i];
+  }
+  // scale to (k - 2) pi, clamp to [lo, hi], the rest rescaled, until none moves
+  const double lo = 10 * M_PI / 180, hi = 135 * M_PI / 180, want = M_PI * (k - 2);
+  if (!(sum > 0) || want < k * lo || want > k * hi) return std::nullopt;
+  std::vector<char> fixed(k, 0);
+  for (int round = 0; round <= k; ++round) {
+    double rest = want, free_sum = 0;
+    for (int i = 0; i < k; ++i)
+      if (fixed[i]) rest -= theta[i];
+      else free_sum += theta[i];
+    if (!(free_sum > 0)) break;
+    bool changed = false;
+    for (int i = 0; i < k; ++i)
+      if (!fixed[i]) theta[i] *= rest / free_sum;
+    for (int i = 0; i < k; ++i)
+      if (!fixed[i] && (theta[i] < lo || theta[i] > hi)) theta[i] = std::clamp(theta[i], lo, hi), fixed[i] = 1, changed = true;
+    if (!changed) break;
+  }
+  // side directions: side 0 along +x, turning left by pi - theta at each following corner
+  std::vector<Vec2> u(k);
+  double dir = 0;
+  for (int i = 0; i < k; ++i) {
+    if (i > 0) dir += M_PI - theta[i];
+    u[i] = Vec2(std::cos(dir), std::sin(dir));
+  }
+  // l = L - W A^T (A W A^T)^-1 A L, W = diag(L^2): the closest closing lengths
+  double m00 = 0, m01 = 0, m11 = 0, b0 = 0, b1 = 0;
+  for (int i = 0; i < k; ++i) {
+    const double w = len[i] * len[i];
+    m00 += w * u[i][0] * u[i][0], m01 += w * u[i][0] * u[i][1], m11 += w * u[i][1] * u[i][1];
+    b0 += len[i] * u[i][0], b1 += len[i] * u[i][1];
+  }
+  const double det = m00 * m11 - m01 * m01;
+  if (!(std::abs(det) > 1e-300)) return std::nullopt;
+  const double l0 = (m11 * b0 - m01 * b1) / det, l1 = (m00 * b1 - m01 * b0) / det;
+  std::vector<Vec2> out(k);
+  Vec2 p(0, 0), cen(0, 0);
+  for (int i = 0; i < k; ++i) {
+    const double l = len[i] - len[i] * len[i] * (u[i][0] * l0 + u[i][1] * l1);
+    if (!(l > 0.2 * len[i])) return std::nullopt;
+    out[i] = p;
+    cen += p;
+    p += u[i] * l;
+  }
+  cen /= double(k);
+  double r = 0;
+  for (auto& q : out) q -= cen, r = std::max(r, q.norm());
+  if (!(r > 0)) return std::nullopt;
+  for (auto& q : out) q /= r;
+  return out;
+}
+
 }  // namespace
 
 Vec2 polygon_corner(int k, int i) {
@@ -156,6 +250,10 @@ std::vector<Vec2> chart_polygon(const PolyMesh& c, int cf, ChartPolygon mode) {
           if (!fixed[i] && share[i] < lo) share[i] = lo, fixed[i] = 1, changed = true;
       if (!changed) break;
     }
+  }
+  if (mode == ChartPolygon::Angles && total > 0) {
+    if (auto a = angle_polygon(c, cf, len)) return *a;
+    mode = ChartPolygon::Ellipse;  // fallback
   }
   std::vector<Vec2> out(k);
   if (mode == ChartPolygon::Ellipse) {

@@ -20,11 +20,11 @@ namespace patina {
 
 enum class ParamWeights { MeanValue, Harmonic };
 //! the chart polygon: corners spaced by the sides' arc lengths, or the regular k-gon
-enum class ChartPolygon { ArcLength, Regular, Ellipse };
+enum class ChartPolygon { ArcLength, Regular, Ellipse, Angles };
 
 struct ParameterizeParams {
   ParamWeights weights = ParamWeights::MeanValue;  // interior map; harmonic = cotangent clamped to >= 0
-  ChartPolygon polygon = ChartPolygon::Ellipse;  // chart polygon of each coarse face
+  ChartPolygon polygon = ChartPolygon::Angles;  // chart polygon of each coarse face
   //! stretch-minimizing reweighting rounds (Yoshizawa, Belyaev, Seidel 2004): each round divides
   //! the weight of edge i-j by the L2 stretch at j and solves again (weights stay positive, so
   //! the map stays bijective); the round of least L2 stretch is kept. 0 = the plain map.
@@ -79,12 +79,18 @@ Vec2 polygon_corner(int k, int i);
 //! the arc length of sides 0..i-1 over the perimeter (side lengths from the chains'
 //! chain_points, else the corner distance), each side's share clamped to [0.25/k, 0.4] so
 //! the polygon stays convex and no side degenerates. Equal sides give the regular k-gon.
-//! With ChartPolygon::Regular, the regular k-gon (polygon_corner). With ChartPolygon::Ellipse
-//! (the default), the same perimeter fractions on an ellipse of the region's shape instead of
-//! the circle: the principal axes of the boundary chains projected onto the plane of their
-//! Newell normal, aspect sqrt(l1 / l2) capped at 40, the first corner at its own ellipse angle
-//! (the circle when the chains carry no points).
-std::vector<Vec2> chart_polygon(const PolyMesh& coarse, int cf, ChartPolygon mode = ChartPolygon::Ellipse);
+//! With ChartPolygon::Regular, the regular k-gon (polygon_corner). With ChartPolygon::Ellipse,
+//! the same perimeter fractions on an ellipse of the region's shape instead of the circle: the
+//! principal axes of the boundary chains projected onto the plane of their Newell normal,
+//! aspect sqrt(l1 / l2) capped at 40, the first corner at its own ellipse angle (the circle
+//! when the chains carry no points). With ChartPolygon::Angles (the default), a polygon with
+//! the region's corner angles: each measured on the surface between the corner's two chains
+//! (towards the chain points a quarter of each chain's length away, signed about the Newell
+//! normal), scaled to sum to (k - 2) pi and clamped to [10, 135] degrees, the side lengths
+//! closest (relative least squares) to the chains' arc lengths that close the polygon,
+//! centred and scaled into the unit circle; the Ellipse polygon where that does not exist
+//! (k > 8, a side shrinking below a fifth of its length, chains without points).
+std::vector<Vec2> chart_polygon(const PolyMesh& coarse, int cf, ChartPolygon mode = ChartPolygon::Angles);
 
 //! Oriented chain of side `side` of coarse face `cf` (corner i -> corner i+1).
 //! \throw InvalidInput when the coarse edge does not match the face's corners.

@@ -140,6 +140,86 @@ void relax_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& charts
   });
 }
 
+// Balancing of the M_H0 layout (docs/resample.md, "Balancing the M_H0 layout"): the M_H0
+// vertices strictly inside a chart (quadrangulate's face points) move in the chart so that the
+// M_H0 quads around them get more even areas on the surface. Each Gauss-Seidel sweep moves a
+// vertex by `step` towards the centroid of its quads' chart centroids weighted by A^2 / a
+// (A: the quad's area on the surface, from a 3 x 3 sample of its bilinear chart map located
+// on the input; a: its chart area), whose fixed point in 1D is equal areas A. A move that would
+// make one of its quads non-convex in the chart or leave the polygon is halved up to 4 times
+// or dropped, so the bilinear finest grid stays a bijection. Charts run in parallel in a fixed
+// vertex order: the result does not depend on the thread count.
+void balance_layout(const TriMesh& mesh, const std::vector<RegionChart>& charts,
+                    const std::vector<std::unique_ptr<ChartLocator>>& locators, const QuadMesh& quads, int sweeps,
+                    double step, std::vector<std::array<Vec2, 4>>& cuv) {
+  const int nq = int(quads.faces.size()), nv = int(quads.points.size());
+  std::vector<std::vector<std::pair<int, int>>> inc(nv);
+  for (int f = 0; f < nq; ++f)
+    for (int j = 0; j < 4; ++j) inc[quads.faces[f][j]].push_back({f, j});
+  std::vector<std::vector<int>> free_of(charts.size());
+  for (int v = 0; v < nv; ++v) {
+    if (inc[v].empty()) continue;
+    const int c = quads.face_coarse[inc[v][0].first];
+    bool ok = c >= 0 && c < int(charts.size());
+    for (const auto& [f, j] : inc[v]) ok = ok && quads.face_coarse[f] == c;
+    if (ok && inside_chart(charts[c], cuv[inc[v][0].first][inc[v][0].second])) free_of[c].push_back(v);
+  }
+  std::vector<double> sigma(nq);
+  for (int f = 0; f < nq; ++f) sigma[f] = cross2(cuv[f][2] - cuv[f][0], cuv[f][3] - cuv[f][1]) >= 0 ? 1.0 : -1.0;
+  tbb::parallel_for(std::size_t(0), charts.size(), [&](std::size_t c) {
+    if (free_of[c].empty()) return;
+    const RegionChart& ch = charts[c];
+    const ChartLocator& loc = *locators[c];
+    auto convex = [&](int f) {
+      const auto& q = cuv[f];
+      for (int j = 0; j < 4; ++j)
+        if (!(sigma[f] * cross2(q[(j + 1) % 4] - q[j], q[(j + 3) % 4] - q[j]) > 0)) return false;
+      return true;
+    };
+    auto surface_area = [&](int f) {
+      const auto& q = cuv[f];
+      Vec3 x[3][3];
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+          const double s = 0.5 * a, t = 0.5 * b;
+          const Vec2 u = q[0] * ((1 - s) * (1 - t)) + q[1] * (s * (1 - t)) + q[2] * (s * t) + q[3] * ((1 - s) * t);
+          x[a][b] = loc.locate(mesh, u).position(mesh);
+        }
+      double A = 0;
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b)
+          A += 0.5 * OpenMesh::cross(x[a + 1][b + 1] - x[a][b], x[a][b + 1] - x[a + 1][b]).norm();
+      return A;
+    };
+    for (int it = 0; it < sweeps; ++it)
+      for (int v : free_of[c]) {
+        Vec2 target(0, 0);
+        double wsum = 0;
+        const Vec2 old = cuv[inc[v][0].first][inc[v][0].second];
+        for (const auto& [f, j] : inc[v]) {
+          const auto& q = cuv[f];
+          const double a = 0.5 * std::abs(cross2(q[2] - q[0], q[3] - q[1]));
+          if (!(a > 0)) continue;
+          const double A = surface_area(f);
+          const double w = A * A / a;
+          target += (q[0] + q[1] + q[2] + q[3]) * (0.25 * w);
+          wsum += w;
+        }
+        if (!(wsum > 0)) continue;
+        Vec2 du = (target / wsum - old) * step;
+        for (int s = 0; s < 5; ++s, du *= 0.5) {
+          const Vec2 nu = old + du;
+          if (!inside_chart(ch, nu)) continue;
+          for (const auto& [f, j] : inc[v]) cuv[f][j] = nu;
+          bool ok = true;
+          for (const auto& [f, j] : inc[v]) ok = ok && convex(f);
+          if (ok) break;
+          for (const auto& [f, j] : inc[v]) cuv[f][j] = old;
+        }
+      }
+  });
+}
+
 // Untangling of folded finest quads (docs/resample.md, "Where the finest vertices go"). A finest
 // quad is folded when one of the two triangles it is split into (split_quad, as the finest
 // TriMesh splits it) faces away from the input there: cosine with the input normal (area-weighted
@@ -523,6 +603,7 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
   const CatmarkHierarchy h = CatmarkHierarchy::from_quads(int(quads.points.size()), quads.faces, quads.creases, p.levels);
   // chart position of every face corner, level by level (bilinear subdivision of the layout)
   std::vector<std::array<Vec2, 4>> corner_uv = layout_quads_in_charts(coarse, quads, p.polygon);
+  if (p.balance > 0) balance_layout(mesh, charts, locators, quads, p.balance, 0.5, corner_uv);
   std::vector<int> face_chart = quads.face_coarse;
   for (int l = 0; l + 1 < p.levels; ++l) {
     const auto fv = h.faces(l);
@@ -682,7 +763,7 @@ NodeSpec make_resample_spec() {
   const ResampleParams d;
   NodeSpec s;
   s.type = "resample";
-  s.version = 5;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8
+  s.version = 6;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8; 6: angle polygons, non-convex quad split
   s.doc = "Catmull-Clark multiresolution surface over M_H0: regions parameterized over their coarse polygons, "
           "finest level placed on the input, analysis into levels + detail vectors";
   s.inputs = {{"mesh", "TriMesh", "the input surface (its vertex colors and texture coordinates are carried to every level)"},
@@ -696,11 +777,14 @@ NodeSpec make_resample_spec() {
                                 "coarser levels: least-squares fit of the refinement, or the vertex children"),
               ParamSpec::choice("weights", "mean-value", {"mean-value", "harmonic"},
                                 "interior parameterization weights (harmonic = cotangent clamped >= 0)"),
-              ParamSpec::choice("polygon", "ellipse", {"ellipse", "arc-length", "regular"},
-                                "chart polygon of each coarse face: corners spaced by the sides' arc lengths on an ellipse of the "
-                                "region's shape, on the unit circle, or the regular k-gon"),
+              ParamSpec::choice("polygon", "angles", {"angles", "ellipse", "arc-length", "regular"},
+                                "chart polygon of each coarse face: the region's corner angles (clamped to [10, 135] deg) with sides "
+                                "close to the chains' arc lengths, else (or with ellipse) corners spaced by arc length on an ellipse "
+                                "of the region's shape, on the unit circle, or the regular k-gon"),
               ParamSpec::integer("stretch", d.stretch, 0, 100,
                                  "stretch-minimizing reweighting rounds per chart (Yoshizawa et al. 2004; 0 = the plain map)"),
+              ParamSpec::integer("balance", d.balance, 0, 1000,
+                                 "Gauss-Seidel sweeps evening out the surface areas of the M_H0 quads inside each chart (0 = none)"),
               ParamSpec::integer("relax", d.relax, 0, 1000,
                                  "Gauss-Seidel sweeps relaxing the finest vertices inside their charts (0 = none)"),
               ParamSpec::integer("untangle", d.untangle, 0, 1000,
@@ -715,11 +799,15 @@ NodeSpec make_resample_spec() {
     p.weights = ps.get_string("weights") == "harmonic" ? ParamWeights::Harmonic : ParamWeights::MeanValue;
     p.threads = int(ps.get_int("threads"));
     p.relax = int(ps.get_int("relax"));
+    p.balance = int(ps.get_int("balance"));
     p.untangle = int(ps.get_int("untangle"));
     p.untangle_reach = ps.get_real("untangle_reach");
     p.stretch = int(ps.get_int("stretch"));
     const std::string poly = ps.get_string("polygon");
-    p.polygon = poly == "regular" ? ChartPolygon::Regular : poly == "ellipse" ? ChartPolygon::Ellipse : ChartPolygon::ArcLength;
+    p.polygon = poly == "regular"   ? ChartPolygon::Regular
+                : poly == "ellipse" ? ChartPolygon::Ellipse
+                : poly == "angles"  ? ChartPolygon::Angles
+                                    : ChartPolygon::ArcLength;
     auto r = resample(in.get<TriMesh>("mesh"), in.get<Partition>("partition"), in.get<PolyMesh>("coarse"),
                       in.get<QuadMesh>("quads"), p);
     ctx.log(std::to_string(r.surface.levels.size()) + " levels, finest " +

@@ -24,11 +24,12 @@ struct ResampleParams {
   int levels = 4;                                       // L, number of levels M_H0 .. M_H(L-1), [1, 8]
   AnalysisMethod analysis = AnalysisMethod::LeastSquares;  // how coarser levels are derived
   ParamWeights weights = ParamWeights::MeanValue;       // interior parameterization weights
-  ChartPolygon polygon = ChartPolygon::Ellipse;         // chart polygons (ellipse | arc-length | regular)
+  ChartPolygon polygon = ChartPolygon::Angles;          // chart polygons (angles | ellipse | arc-length | regular)
   int stretch = 3;  // stretch-minimizing reweighting rounds of each chart (ParameterizeParams), [0, 100]
   int untangle = 20;  // sweeps untangling folded finest quads (docs/resample.md), [0, 1000]
   double untangle_reach = 0.5;  // bound of an untangled vertex's move, x its shortest incident edge (0 = none)
   int relax = 0;   // Gauss-Seidel sweeps relaxing the finest vertices in their charts, [0, 1000]
+  int balance = 0;  // Gauss-Seidel sweeps evening out the M_H0 quads' surface areas in their charts, [0, 1000]
   int threads = 0;                                      // 0 = all cores; does not change results
 };
 
@@ -43,7 +44,7 @@ ResampleResult resample(const TriMesh& mesh, const Partition& partition, const P
 //! Chart positions of the M_H0 face corners: uv[f][j] is corner j of quad f in the k-gon of
 //! coarse face quads.face_coarse[f] (see the header comment). Exposed for tests.
 std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& coarse, const QuadMesh& quads,
-                                                        ChartPolygon polygon = ChartPolygon::Ellipse);
+                                                        ChartPolygon polygon = ChartPolygon::Angles);
 
 //! A level of the surface as a triangle mesh (each quad split along its shorter diagonal),
 //! with the level's colors when the surface has them.

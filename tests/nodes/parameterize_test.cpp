@@ -1,5 +1,7 @@
 #include "tests/nodes/resample_fixtures.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "framework/errors.h"
@@ -65,6 +67,69 @@ TEST(Parameterize, ChartPolygonSpacesCornersByArcLength) {
     EXPECT_LE(share, 0.4 + 1e-12);
     EXPECT_GE(share, 0.25 / 4 - 1e-12);
   }
+}
+
+// ChartPolygon::Angles: the polygon has the region's corner angles (measured between its
+// chains) and, where that closes, the chains' lengths.
+TEST(Parameterize, AnglePolygonKeepsTheRegionsCornerAngles) {
+  auto face = [](const std::vector<Vec3>& corners) {
+    PolyMesh c;
+    const int k = int(corners.size());
+    c.points = corners;
+    c.faces.assign(1, {});
+    c.face_edges.assign(1, {});
+    c.face_edge_forward.assign(1, {});
+    for (int i = 0; i < k; ++i) {
+      c.faces[0].push_back(i);
+      c.face_edges[0].push_back(i);
+      c.face_edge_forward[0].push_back(1);
+      PolyMesh::Edge e;
+      e.v0 = i, e.v1 = (i + 1) % k;
+      for (int t = 0; t <= 4; ++t) e.chain_points.push_back(corners[i] + (corners[(i + 1) % k] - corners[i]) * (t / 4.0));
+      c.edges.push_back(e);
+    }
+    return c;
+  };
+  auto interior = [](const std::vector<Vec2>& q, int i) {
+    const int k = int(q.size());
+    const Vec2 a = q[(i + 1) % k] - q[i], b = q[(i + k - 1) % k] - q[i];
+    return std::atan2(a[0] * b[1] - a[1] * b[0], OpenMesh::dot(a, b)) * 180 / M_PI;
+  };
+  // a 4 x 1 rectangle (tilted in 3D): a rectangle of aspect 4, inside the unit circle
+  const Vec3 ex(0.6, 0, 0.8), ey(0, 1, 0);
+  const auto r = chart_polygon(face({Vec3(0, 0, 0), ex * 4, ex * 4 + ey, ey}), 0, ChartPolygon::Angles);
+  ASSERT_EQ(r.size(), 4u);
+  double rmax = 0;
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(interior(r, i), 90, 1e-9);
+    rmax = std::max(rmax, r[i].norm());
+  }
+  EXPECT_NEAR((r[1] - r[0]).norm() / (r[2] - r[1]).norm(), 4, 1e-9);
+  EXPECT_NEAR(rmax, 1, 1e-12);
+  // a 90-30-60 triangle keeps its angles and shape
+  const auto t = chart_polygon(face({Vec3(0, 0, 0), Vec3(std::sqrt(3.0), 0, 0), Vec3(0, 1, 0)}), 0, ChartPolygon::Angles);
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_NEAR(interior(t, 0), 90, 1e-9);
+  EXPECT_NEAR(interior(t, 1), 30, 1e-9);
+  EXPECT_NEAR(interior(t, 2), 60, 1e-9);
+  // an L-shaped hexagon: its reflex 270 degree corner is clamped to 135 degrees and the others
+  // share the rest, so the polygon is convex and counter-clockwise
+  const auto l = chart_polygon(face({Vec3(0, 0, 0), Vec3(2, 0, 0), Vec3(2, 1, 0), Vec3(1, 1, 0), Vec3(1, 2, 0), Vec3(0, 2, 0)}), 0,
+                               ChartPolygon::Angles);
+  ASSERT_EQ(l.size(), 6u);
+  double sum = 0;
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_GT(interior(l, i), 0);
+    EXPECT_LE(interior(l, i), 135 + 1e-9);
+    sum += interior(l, i);
+  }
+  EXPECT_NEAR(sum, 720, 1e-9);
+  EXPECT_NEAR(interior(l, 3), 135, 1e-9);
+  // more than 8 sides cannot keep every angle <= 135 degrees: the ellipse polygon
+  std::vector<Vec3> round;
+  for (int i = 0; i < 12; ++i) round.emplace_back(std::cos(2 * M_PI * i / 12), std::sin(2 * M_PI * i / 12), 0);
+  const auto e = chart_polygon(face(round), 0, ChartPolygon::Angles), f = chart_polygon(face(round), 0, ChartPolygon::Ellipse);
+  for (int i = 0; i < 12; ++i) EXPECT_EQ(e[i], f[i]);
 }
 
 TEST(Parameterize, CubeSphereChartsAreBijectiveAndSeamless) {

@@ -92,16 +92,26 @@ TEST(Resample, CubeSphereL4) {
 
 // the optional in-chart relaxation moves interior finest vertices along the input (they stay on
 // it), never the chart borders, and gives bit-identical results on 1 and 2 threads
-TEST(Resample, RelaxationStaysOnTheInputAndIsDeterministic) {
-  auto d = cube_sphere(16, 0.08);
+// L = 3 without an option, and with `option` = value at 1 and 2 threads
+struct OptionRuns {
+  ResampleResult plain, one, two;
+};
+template <class Domain>
+OptionRuns with_option(const Domain& d, int ResampleParams::*option, int value) {
   ResampleParams p;
   p.levels = 3;
-  const auto plain = resample(d.mesh, d.partition, d.coarse, d.quads, p);
-  p.relax = 5;
+  OptionRuns r{resample(d.mesh, d.partition, d.coarse, d.quads, p), {}, {}};
+  p.*option = value;
   p.threads = 1;
-  const auto one = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  r.one = resample(d.mesh, d.partition, d.coarse, d.quads, p);
   p.threads = 2;
-  const auto two = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  r.two = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  return r;
+}
+
+TEST(Resample, RelaxationStaysOnTheInputAndIsDeterministic) {
+  auto d = cube_sphere(16, 0.08);
+  const auto [plain, one, two] = with_option(d, &ResampleParams::relax, 5);
   for (std::size_t l = 0; l < one.surface.levels.size(); ++l) {
     ASSERT_EQ(one.surface.levels[l].points.size(), two.surface.levels[l].points.size());
     for (std::size_t v = 0; v < one.surface.levels[l].points.size(); ++v)
@@ -385,6 +395,34 @@ int fold_edges(const TriMesh& t) {
     if (OpenMesh::dot(n0, n1) < -0.5) ++n;
   }
   return n;
+}
+
+// balance: the M_H0 vertices inside the charts move so the M_H0 quads get more even areas on
+// the surface; the finest points stay on the input and the result does not depend on threads.
+TEST(Resample, BalanceEvensOutTheM_H0QuadAreas) {
+  const auto& d = testing::shape_domain("bunny_small.obj");
+  auto spread = [&](const MultiresSurface& s) {  // largest / median surface area of an M_H0 quad
+    const auto& fin = s.levels.back();
+    const std::size_t per = fin.faces.size() / d.quads.faces.size();  // children are contiguous
+    std::vector<double> area(d.quads.faces.size(), 0.0);
+    for (std::size_t f = 0; f < fin.faces.size(); ++f) {
+      const auto& q = fin.faces[f];
+      area[f / per] += 0.5 * OpenMesh::cross(fin.points[q[2]] - fin.points[q[0]], fin.points[q[3]] - fin.points[q[1]]).norm();
+    }
+    const double mx = *std::max_element(area.begin(), area.end());
+    std::nth_element(area.begin(), area.begin() + area.size() / 2, area.end());
+    return mx / area[area.size() / 2];
+  };
+  const auto [plain, one, two] = with_option(d, &ResampleParams::balance, 20);
+  EXPECT_EQ(one.surface.levels.back().points, two.surface.levels.back().points);
+  const double before = spread(plain.surface), after = spread(one.surface);
+  std::printf("bunny_small: largest / median M_H0 quad area %.2f -> %.2f with balance 20\n", before, after);
+  EXPECT_LT(after, 0.8 * before);
+  const TriangleSoup a = soup_from_mesh(d.mesh.mesh);
+  ClosestPointIndex idx(a);
+  double on = 0;
+  for (const auto& q : one.surface.levels.back().points) on = std::max(on, idx.distance(q));
+  EXPECT_LT(on, 1e-9 * d.mesh.bbox_diagonal());
 }
 
 TEST(Resample, UntangleRemovesFoldsOnTheSmallBunny) {
