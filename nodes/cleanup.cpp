@@ -24,7 +24,17 @@ struct Setup {
   const FaceAdjacency& adj;
   double mean_edge;
   const CleanupParams& p;
+  double max_quad_area = 0;  // R4 bound (absolute), 0 = not applied
 };
+
+// M_H0 quads quadrangulate makes of a k-gon: (k - 2) / 2 quads (k even) or (k - 3) / 2 and a
+// triangle (k odd), then one Catmull-Clark step
+int quads_of_polygon(int k) { return k < 3 ? 0 : k % 2 == 0 ? 2 * (k - 2) : 2 * (k - 3) + 3; }
+
+// R4: a region larger than max_quad_area per M_H0 quad its polygon will get
+bool size_ok(const Setup& c, double area, int corners) {
+  return !(c.max_quad_area > 0 && corners >= 3 && area / quads_of_polygon(corners) > c.max_quad_area);
+}
 
 struct BoundaryHalfedge {
   int from, to, side;  // side: label across, -1 = mesh boundary
@@ -66,6 +76,7 @@ RegionStatus evaluate(const Setup& c, const Lab& lab, int r, const int* fb, cons
     if (!st.reason.empty()) st.reason += "; ";
     st.reason += why;
   };
+  for (const int* it = fb; it != fe; ++it) st.area += c.geo.area[*it];
   // R1: normals and plane distance
   const double cosmin = std::cos(c.p.normal_tol_deg * M_PI / 180.0);
   int off = 0;
@@ -229,8 +240,11 @@ RegionStatus evaluate(const Setup& c, const Lab& lab, int r, const int* fb, cons
         fail(st.r3, "R3: boundary " + fmt(worst / c.mean_edge) + " mean edges from its polygon > " + fmt(c.p.boundary_c));
     }
   }
+  st.corners = ncorners;
+  if (!size_ok(c, st.area, ncorners))
+    fail(st.r4, "R4: area " + fmt(st.area / quads_of_polygon(ncorners)) + " per M_H0 quad > " + fmt(c.max_quad_area));
   if (!st.r1) split = Split::Normal;
-  else if (!st.r2 || !st.r3) split = (st.r2 && ncorners < 3) ? Split::Spatial3 : Split::Spatial2;
+  else if (!st.r2 || !st.r3 || !st.r4) split = (st.r2 && ncorners < 3) ? Split::Spatial3 : Split::Spatial2;
   return st;
 }
 
@@ -371,6 +385,9 @@ void validate(const TriMesh& tm, const Partition& part, const CleanupParams& p) 
     throw InvalidInput("cleanup: normal_tol_deg, plane_tol_rel and boundary_c must be > 0");
   if (!(p.plane_tol_edges >= 0) || !(p.convex_tol_edges >= 0))
     throw InvalidInput("cleanup: plane_tol_edges and convex_tol_edges must be >= 0 (0 = the report's rule)");
+  if (!(p.max_quad_area_ratio >= 0) || !std::isfinite(p.max_quad_area_ratio))
+    throw InvalidInput("cleanup: max_quad_area_ratio must be a finite number >= 0 (0 = no size rule), got " +
+                       fmt(p.max_quad_area_ratio));
 }
 
 // `reuse` (may be empty): per region, its status and split kind from the previous round when
@@ -538,6 +555,24 @@ int merge_back(const Setup& c, std::vector<int>& labels, int& n, const std::vect
   return merges;
 }
 
+double median_quad_area(const std::vector<RegionStatus>& st) {
+  std::vector<double> a;
+  for (const auto& s : st)
+    if (s.corners >= 3) a.push_back(s.area / quads_of_polygon(s.corners));
+  if (a.empty()) return 0;
+  std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
+  return a[a.size() / 2];
+}
+
+// R4 on a status evaluated before the bound was known
+void apply_size_rule(const Setup& c, RegionStatus& s, Split& kind) {
+  if (!s.r4 || size_ok(c, s.area, s.corners)) return;
+  s.r4 = false;
+  if (!s.reason.empty()) s.reason += "; ";
+  s.reason += "R4: area " + fmt(s.area / quads_of_polygon(s.corners)) + " per M_H0 quad > " + fmt(c.max_quad_area);
+  if (kind == Split::None) kind = Split::Spatial2;
+}
+
 }  // namespace
 
 std::vector<RegionStatus> check_regions(const TriMesh& tm, const Partition& part,
@@ -548,8 +583,13 @@ std::vector<RegionStatus> check_regions(const TriMesh& tm, const Partition& part
   arena.execute([&] {
     const FaceGeometry geo = face_geometry(tm.mesh);
     const FaceAdjacency adj = face_adjacency(tm.mesh, constraints);
-    const Setup c{tm.mesh, geo, adj, mean_edge_length(adj), p};
-    st = check_all(c, part.labels, part.num_regions, nullptr, nullptr);
+    Setup c{tm.mesh, geo, adj, mean_edge_length(adj), p};
+    std::vector<Split> kinds;
+    st = check_all(c, part.labels, part.num_regions, &kinds, nullptr);
+    if (p.max_quad_area_ratio > 0) {
+      c.max_quad_area = p.max_quad_area_ratio * median_quad_area(st);
+      for (int r = 0; r < part.num_regions; ++r) apply_size_rule(c, st[r], kinds[r]);
+    }
   });
   return st;
 }
@@ -563,7 +603,7 @@ CleanupResult cleanup(const TriMesh& tm, const Partition& part, const Constraint
   arena.execute([&] {
     const FaceGeometry geo = face_geometry(tm.mesh);
     const FaceAdjacency adj = face_adjacency(tm.mesh, constraints);
-    const Setup c{tm.mesh, geo, adj, mean_edge_length(adj), p};
+    Setup c{tm.mesh, geo, adj, mean_edge_length(adj), p};
     // each face keeps the parent of the input region it started in
     std::vector<int> parent_face(nf);
     for (int f = 0; f < nf; ++f) {
@@ -607,6 +647,11 @@ CleanupResult cleanup(const TriMesh& tm, const Partition& part, const Constraint
       }
       std::vector<RegionStatus> next_st = check_all(c, labels, n, &kinds, nullptr, reuse, reuse_kind);
       st = std::move(next_st);
+      if (round == 0 && p.max_quad_area_ratio > 0) {
+        // R4's bound: the median area per M_H0 quad of the input regions, times the ratio
+        c.max_quad_area = p.max_quad_area_ratio * median_quad_area(st);
+        for (int r = 0; r < n; ++r) apply_size_rule(c, st[r], kinds[r]);
+      }
       const int failing = int(std::count_if(st.begin(), st.end(), [](const auto& s) { return !s.ok(); }));
       res.rounds = round;
       // a cycle of length 1 or 2 (same failures, same region count) means no progress
@@ -739,7 +784,7 @@ Metrics CleanupResult::report() const {
     const RegionStatus s = r < int(status.size()) ? status[r] : RegionStatus{};
     table.push_back({{"region", r}, {"faces", g.faces}, {"area", g.area},
                      {"normal", {g.normal[0], g.normal[1], g.normal[2]}}, {"parent", g.parent},
-                     {"R1", s.r1}, {"R2", s.r2}, {"R3", s.r3}});
+                     {"R1", s.r1}, {"R2", s.r2}, {"R3", s.r3}, {"R4", s.r4}});
     if (!s.ok()) fails.push_back({{"region", r}, {"reason", s.reason}});
   }
   d["table"] = std::move(table);

@@ -12,9 +12,14 @@
 //!      180 + convex_tol_deg degrees, unless the corner lies within convex_tol_edges x mean
 //!      edge length of the chord joining its two neighbouring corners) and every boundary
 //!      vertex lies within boundary_c x (mean edge length) of it.
+//! (R4) size (a Patina rule, `max_quad_area_ratio`): its area divided by the number of M_H0
+//!      quads quadrangulate makes of its k-gon (2(k - 2) for even k, 2k - 3 for odd k) is at
+//!      most max_quad_area_ratio x the median of that over the regions of the input partition
+//!      (checked once R2 passes and the polygon has >= 3 corners; 0 = off). Big regions with
+//!      few sides give big M_H0 quads, and the finest level's chord error grows with them.
 //! A region failing R1 is split by normal 2-means (in space from the two normal clusters'
 //! centroids when those fall apart into more than two pieces; bisected in space from a
-//! normal cluster smaller than `min_region_faces`), one failing R2 or R3 by spatial 2-means
+//! normal cluster smaller than `min_region_faces`), one failing R2, R3 or R4 by spatial 2-means
 //! (3-means when it has fewer than 3 corners; a small region with fewer than 3 corners has
 //! its neighbour cut in two through it instead); a failing single face joins the neighbour
 //! it shares its longest edge with; pieces below `min_region_faces` join a sibling; rounds
@@ -38,20 +43,23 @@ struct CleanupParams {
   double boundary_c = 4.0;      // R3 boundary-to-polygon distance / mean edge length, > 0
   double convex_tol_deg = 20;   // R3 allowed excess of an interior angle over 180 deg, [0, 90]
   double plane_tol_edges = 0.5; // R1 plane distance always allowed, x mean edge length (scan noise), >= 0
-  double convex_tol_edges = 1.0;// R3 a reflex corner within this x mean edge of its neighbours' chord is ignored, >= 0
+  double convex_tol_edges = 0.5;// R3 a reflex corner within this x mean edge of its neighbours' chord is ignored, >= 0
   int max_rounds = 40;          // split rounds, [0, 1000]
   int stall_rounds = 4;         // stop after this many rounds repeating the last or the one before, [1, 1000]
   bool merge_back = true;       // after the splits, merge neighbours whose union passes (docs/segmentation.md)
   bool merge_across_parents = false;  // merge-back may also join regions of different parents (P_N regions)
   int min_region_faces = 4;     // pieces of a split below this many faces join a sibling, [1, 1e6]
+  double max_quad_area_ratio = 4;  // R4 area per M_H0 quad / its median over the input regions, 0 = off
   int threads = 0;              // 0 = all cores; does not change results
 };
 
 //! Status of one region against R1..R3; `reason` lists the failures ("" = passes).
 struct RegionStatus {
-  bool r1 = true, r2 = true, r3 = true;
+  bool r1 = true, r2 = true, r3 = true, r4 = true;
   std::string reason;
-  bool ok() const { return r1 && r2 && r3; }
+  double area = 0;  //!< the region's area
+  int corners = 0;  //!< corners of its coarse polygon (0 when R2 fails)
+  bool ok() const { return r1 && r2 && r3 && r4; }
 };
 
 struct CleanupResult {

@@ -131,7 +131,7 @@ NodeSpec cleanup_spec() {
   const CleanupParams d;
   NodeSpec s;
   s.type = "cleanup";
-  s.version = 2;  // 2: enclosed two-corner regions judged on extract's polygon
+  s.version = 3;  // 2: enclosed two-corner regions judged on extract's polygon; 3: R4, convex_tol_edges 0.5
   s.doc = "split regions until each is a height field (R1), a disk (R2) with a convex coarse polygon (R3)";
   s.inputs = {in("mesh", "TriMesh", "input mesh"), in("partition", "Partition", "P_S"),
               in("constraints", "Constraints", "clip boundaries", true)};
@@ -148,6 +148,8 @@ NodeSpec cleanup_spec() {
               ParamSpec::integer("max_rounds", d.max_rounds, 0, 1000, "split rounds"),
               ParamSpec::integer("stall_rounds", d.stall_rounds, 1, 1000, "stop after this many cycling rounds"),
               ParamSpec::integer("min_region_faces", d.min_region_faces, 1, 1e6, "faces; smaller split pieces rejoin a sibling"),
+              ParamSpec::real("max_quad_area_ratio", d.max_quad_area_ratio, 0, 1e6,
+                              "R4: split a region whose area per M_H0 quad exceeds this x the input regions' median (0 = off)"),
               ParamSpec::integer("threads", d.threads, 0, 1024, "0 = all cores").no_effect()};
   s.run = [](const NodeInputs& i, const ParamSet& ps, Context& ctx) {
     CleanupParams p;
@@ -162,6 +164,7 @@ NodeSpec cleanup_spec() {
     p.max_rounds = int(ps.get_int("max_rounds"));
     p.stall_rounds = int(ps.get_int("stall_rounds"));
     p.min_region_faces = int(ps.get_int("min_region_faces"));
+    p.max_quad_area_ratio = ps.get_real("max_quad_area_ratio");
     p.threads = int(ps.get_int("threads"));
     CleanupResult r = cleanup(i.get<TriMesh>("mesh"), i.get<Partition>("partition"),
                               i.get_opt<Constraints>("constraints"), p);

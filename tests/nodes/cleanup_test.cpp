@@ -171,8 +171,47 @@ TEST(Cleanup, RejectsBadParameters) {
   } catch (const InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("convex_tol_edges"), std::string::npos) << e.what();
   }
+  CleanupParams big;
+  big.max_quad_area_ratio = -2;
+  try {
+    cleanup(m, p, nullptr, big);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("max_quad_area_ratio"), std::string::npos) << e.what();
+  }
   p.labels[0] = 5;
   EXPECT_THROW(cleanup(m, p, nullptr), InvalidInput);
+}
+
+// R4: no region of the result has more area per M_H0 quad than max_quad_area_ratio x the
+// median over the input regions; without the rule the same partition has such regions.
+TEST(Cleanup, SizeRuleBoundsTheAreaPerM_H0Quad) {
+  TriMesh m = load_mesh_for_test(data_path("bunny_small.obj"));
+  Partition pn = normal_cvt(m, smoothed_normals_for_test(m), nullptr);
+  Partition ps = spatial_cvt(m, sample_regions(m, pn, nullptr), pn, nullptr);
+  auto quads_of = [](int k) { return k % 2 == 0 ? 2 * (k - 2) : 2 * k - 3; };
+  CleanupParams off;
+  off.max_quad_area_ratio = 0;
+  std::vector<double> in;
+  for (const auto& s : check_regions(m, ps, nullptr, off))
+    if (s.corners >= 3) in.push_back(s.area / quads_of(s.corners));
+  ASSERT_FALSE(in.empty());
+  std::nth_element(in.begin(), in.begin() + in.size() / 2, in.end());
+  const double median = in[in.size() / 2];
+  auto largest = [&](const CleanupResult& r) {
+    double a = 0;
+    for (const auto& s : r.status)
+      if (s.corners >= 3) a = std::max(a, s.area / quads_of(s.corners));
+    return a;
+  };
+  CleanupParams on;
+  on.max_quad_area_ratio = 1.5;
+  const CleanupResult without = cleanup(m, ps, nullptr, off), with = cleanup(m, ps, nullptr, on);
+  EXPECT_GT(largest(without), 1.5 * median);
+  EXPECT_EQ(with.failing, 0) << rep_dump(with);
+  EXPECT_LE(largest(with), 1.5 * median * (1 + 1e-12));
+  EXPECT_GT(with.partition.num_regions, without.partition.num_regions);
+  for (const auto& s : with.status) EXPECT_TRUE(s.r4) << s.reason;
 }
 
 // A triangle enclosed by constraint edges with two corners (two of its three neighbours are
