@@ -1,8 +1,8 @@
 // Issue 5 on a real CAD scan: fandisk with detected features through the whole shape path.
 // "Sharp edges stay sharp": the feature curves that separate regions become infinitely sharp
 // creases of the hierarchy, every finest crease edge runs along input feature edges, and the
-// finest creases cover those feature curves. The Hausdorff distance is measured and printed;
-// it is bounded here just above the value reached (the issue's 0.05 % is not met: bench/RESULTS.md).
+// finest creases cover those feature curves. The symmetric Hausdorff distance (10^6 samples per
+// direction, as graphs/table1.yaml measures it) meets the issue's 0.05 % of the bbox diagonal.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -73,16 +73,16 @@ TEST(ResampleScans, FandiskSharpEdgesStaySharp) {
   EXPECT_GT(crease_length, 0.99 * cut_length);
 
   HausdorffParams hp;
-  hp.samples = 500000;
+  hp.samples = 1000000;
   const auto hd = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
   std::printf("fandisk (20 deg features) L=4: %zu coarse faces, %zu M_H0 quads, %zu sharp M_H0 edges, "
               "Hausdorff max %.4f %% of the bbox diagonal (issue target 0.05 %%), mean %.5f %%\n",
               coarse.faces.size(), quads.faces.size(), quads.creases.size(), 100 * hd.max / hd.diag_a,
               100 * hd.mean / hd.diag_a);
-  // measured 0.102 % here (0.085 % with 10^6 samples: the max sits on thin finest triangles
-  // near a reflex feature corner of the plane x = 4.83, which area sampling hits or misses);
-  // the default 45 deg features give ~0.19 %. The issue's 0.05 % is not met.
-  EXPECT_LT(hd.max / hd.diag_a, 0.0012);
+  // measured 0.0484 % (session 4: angle chart polygons, the R4 size rule and convex_tol_edges
+  // 0.5 of cleanup, non-convex quads split through their reflex corner; it was 0.085 %); the
+  // default 45 deg features leave a 42 deg crease to the finest level and give ~0.25 %.
+  EXPECT_LT(hd.max / hd.diag_a, 0.0005) << "issue 5: fandisk with detected features, Hausdorff at most 0.05 %";
 }
 
 }  // namespace
