@@ -9,6 +9,7 @@
 #include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 #include <opensubdiv/far/topologyRefinerFactory.h>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include "framework/errors.h"
@@ -35,7 +36,9 @@ class NormalOperator : public Eigen::EigenBase<NormalOperator> {
   using StorageIndex = int;
   using Map = Eigen::Map<const Eigen::SparseMatrix<double>>;
   enum { ColsAtCompileTime = Eigen::Dynamic, MaxColsAtCompileTime = Eigen::Dynamic, IsRowMajor = false };
-  explicit NormalOperator(const Map& rt) : rt_(&rt) {}
+  using Rows = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+  //! rt: R^T (coarse x fine, compressed columns); rt_rows: the same matrix by rows
+  NormalOperator(const Map& rt, const Rows& rt_rows) : rt_(&rt), rows_(&rt_rows) {}
   Eigen::Index rows() const { return rt_->rows(); }
   Eigen::Index cols() const { return rt_->rows(); }
   template <typename Rhs>
@@ -43,9 +46,39 @@ class NormalOperator : public Eigen::EigenBase<NormalOperator> {
     return Eigen::Product<NormalOperator, Rhs, Eigen::AliasFreeProduct>(*this, x.derived());
   }
   const Map& rt() const { return *rt_; }
+  //! dst += alpha R^T (R x): both products as row gathers in parallel (each output is one
+  //! sequential sum in the stored order, so the result does not depend on the thread count),
+  //! R x into this operator's own buffer (one operator per concurrent solve)
+  template <typename X, typename Dest>
+  void apply(const X& x, Dest& dst, double alpha) const {
+    const Map& rt = *rt_;
+    buf_.resize(rt.cols());
+    const int* outer = rt.outerIndexPtr();
+    const int* inner = rt.innerIndexPtr();
+    const double* val = rt.valuePtr();
+    tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, rt.cols(), 8192), [&](const auto& r) {
+      for (Eigen::Index j = r.begin(); j < r.end(); ++j) {
+        double s = 0;
+        for (int k = outer[j]; k < outer[j + 1]; ++k) s += val[k] * x.coeff(inner[k]);
+        buf_[j] = s;
+      }
+    });
+    const int* router = rows_->outerIndexPtr();
+    const int* rinner = rows_->innerIndexPtr();
+    const double* rval = rows_->valuePtr();
+    tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, rows_->rows(), 8192), [&](const auto& r) {
+      for (Eigen::Index i = r.begin(); i < r.end(); ++i) {
+        double s = 0;
+        for (int k = router[i]; k < router[i + 1]; ++k) s += rval[k] * buf_[rinner[k]];
+        dst.coeffRef(i) += alpha * s;
+      }
+    });
+  }
 
  private:
   const Map* rt_;
+  const Rows* rows_;
+  mutable Eigen::VectorXd buf_;
 };
 
 //! Jacobi preconditioner of R^T R: the squared norms of R's columns.
@@ -82,12 +115,7 @@ struct generic_product_impl<patina::NormalOperator, Rhs, SparseShape, DenseShape
   using Scalar = typename Product<patina::NormalOperator, Rhs>::Scalar;
   template <typename Dest>
   static void scaleAndAddTo(Dest& dst, const patina::NormalOperator& op, const Rhs& rhs, const Scalar& alpha) {
-    // R x into a per-thread buffer: a fresh vector per CG step (2.9 MB on the bunny) costs
-    // page faults every iteration
-    thread_local Eigen::VectorXd r;
-    r.resize(op.rt().cols());
-    r.noalias() = op.rt().transpose() * rhs;  // R x
-    dst.noalias() += alpha * (op.rt() * r);   // R^T (R x)
+    op.apply(rhs, dst, alpha);
   }
 };
 }  // namespace internal
@@ -496,7 +524,7 @@ std::vector<Vec3> least_squares_coarsen(const CatmarkHierarchy& h, int level, co
   const int n0 = h.num_vertices(level), n1 = h.num_vertices(level + 1);
   const Eigen::Map<const Eigen::SparseMatrix<double>> rt(n0, n1, int(cols.size()), offs.data(), cols.data(),
                                                          vals.data());
-  const NormalOperator a(rt);
+  const NormalOperator::Rows rt_rows = rt;
   Eigen::MatrixXd b(fine.size(), 3);
   for (std::size_t i = 0; i < fine.size(); ++i)
     for (int c = 0; c < 3; ++c) b(i, c) = fine[i][c];
@@ -506,14 +534,15 @@ std::vector<Vec3> least_squares_coarsen(const CatmarkHierarchy& h, int level, co
   // far cheaper than a sparse Cholesky with its fill-in; the sparse Cholesky stays as the
   // fallback. Either way the details store the whole residual, so the round trip is exact.
   const auto child = h.vertex_children(level);
-  Eigen::MatrixXd x0(a.rows(), 3);
-  for (Eigen::Index i = 0; i < a.rows(); ++i)
+  Eigen::MatrixXd x0(n0, 3);
+  for (Eigen::Index i = 0; i < n0; ++i)
     for (int c = 0; c < 3; ++c) x0(i, c) = fine[child[i]][c];
   // the three coordinates are independent solves: run them concurrently (same result on any
   // number of threads, each column's arithmetic is sequential)
-  Eigen::MatrixXd x(a.rows(), 3);
+  Eigen::MatrixXd x(n0, 3);
   std::array<char, 3> col_ok{0, 0, 0};
   tbb::parallel_for(0, 3, [&](int c) {
+    const NormalOperator a(rt, rt_rows);
     Eigen::ConjugateGradient<NormalOperator, Eigen::Lower | Eigen::Upper, NormalDiagonal> cg;
     cg.setTolerance(1e-8);
     cg.setMaxIterations(2000);
