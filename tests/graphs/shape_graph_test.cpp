@@ -5,6 +5,7 @@
 // finite and small. One sweep run over all of them (graph and node defaults, fewer Hausdorff
 // samples to keep the suite short).
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <set>
@@ -57,8 +58,12 @@ TEST(ShapeGraph, RunsOnEveryMeshInData) {
     const double cf = row["metrics.metrics.coarse_faces"].get<double>();
     EXPECT_GT(cf, 3);
     const double hd = row["metrics.metrics.hausdorff.max_pct_diag"].get<double>();
+    std::printf("%s: %d coarse faces, Hausdorff max %.4f %% of the diagonal\n",
+                row["inputs.mesh"].get<std::string>().c_str(), int(cf), hd);
     EXPECT_GT(hd, 0);
-    EXPECT_LT(hd, 1.0);  // percent of the diagonal
+    // percent of the diagonal (10^5 samples): a regression bound above the largest value of
+    // session 4, bunny_small's 0.30 % (3,674 faces; the others 0.10-0.21 %, docs/table1.md)
+    EXPECT_LT(hd, 0.4);
     const auto& vr = row["metrics.metrics.volume_ratio"];
     if (vr.is_number()) {  // closed meshes
       EXPECT_GT(vr.get<double>(), 0.998);
