@@ -42,6 +42,22 @@ std::array<int, 3> tri(const TriMesh& m, int f) {
 
 double cross2(const Vec2& a, const Vec2& b) { return a[0] * b[1] - a[1] * b[0]; }
 
+// The chain points of each side of coarse face cf, oriented from corner i to corner i + 1;
+// nullopt when a side's edge carries fewer than two points.
+std::optional<std::vector<std::vector<Vec3>>> oriented_sides(const PolyMesh& c, int cf) {
+  const int k = int(c.faces[cf].size());
+  std::vector<std::vector<Vec3>> side(k);
+  for (int i = 0; i < k; ++i) {
+    const int e = i < int(c.face_edges[cf].size()) ? c.face_edges[cf][i] : -1;
+    if (e < 0 || e >= int(c.edges.size()) || c.edges[e].chain_points.size() < 2) return std::nullopt;
+    side[i] = c.edges[e].chain_points;
+    const bool backward = cf < int(c.face_edge_forward.size()) && i < int(c.face_edge_forward[cf].size()) &&
+                          !c.face_edge_forward[cf][i];
+    if (backward) std::reverse(side[i].begin(), side[i].end());
+  }
+  return side;
+}
+
 // The ellipse of a region's boundary: the principal axes of its chain points projected onto
 // the plane of the boundary's Newell normal (weighted by arc length), as an aspect ratio
 // sqrt(l1 / l2) (capped) and the ellipse parameter of the first corner; nullopt when the
@@ -51,17 +67,10 @@ struct RegionEllipse {
   double phase = 0;
 };
 std::optional<RegionEllipse> region_ellipse(const PolyMesh& c, int cf) {
-  const int k = int(c.faces[cf].size());
+  const auto sides = oriented_sides(c, cf);
+  if (!sides) return std::nullopt;
   std::vector<Vec3> loop;
-  for (int i = 0; i < k; ++i) {
-    const int e = i < int(c.face_edges[cf].size()) ? c.face_edges[cf][i] : -1;
-    if (e < 0 || e >= int(c.edges.size()) || c.edges[e].chain_points.size() < 2) return std::nullopt;
-    std::vector<Vec3> cp = c.edges[e].chain_points;
-    const bool backward = cf < int(c.face_edge_forward.size()) && i < int(c.face_edge_forward[cf].size()) &&
-                          !c.face_edge_forward[cf][i];
-    if (backward) std::reverse(cp.begin(), cp.end());
-    loop.insert(loop.end(), cp.begin(), cp.end() - 1);
-  }
+  for (const auto& cp : *sides) loop.insert(loop.end(), cp.begin(), cp.end() - 1);
   const int m = int(loop.size());
   if (m < 3) return std::nullopt;
   Vec3 nrm(0, 0, 0), cen(0, 0, 0);
@@ -112,17 +121,12 @@ std::optional<RegionEllipse> region_ellipse(const PolyMesh& c, int cf) {
 // under a fifth of its length.
 std::optional<std::vector<Vec2>> angle_polygon(const PolyMesh& c, int cf, const std::vector<double>& len) {
   const int k = int(c.faces[cf].size());
-  std::vector<std::vector<Vec3>> side(k);
+  const auto sides = oriented_sides(c, cf);
+  if (!sides) return std::nullopt;
+  const auto& side = *sides;
   Vec3 nrm(0, 0, 0);
-  for (int i = 0; i < k; ++i) {
-    const int e = i < int(c.face_edges[cf].size()) ? c.face_edges[cf][i] : -1;
-    if (e < 0 || e >= int(c.edges.size()) || c.edges[e].chain_points.size() < 2) return std::nullopt;
-    side[i] = c.edges[e].chain_points;
-    const bool backward = cf < int(c.face_edge_forward.size()) && i < int(c.face_edge_forward[cf].size()) &&
-                          !c.face_edge_forward[cf][i];
-    if (backward) std::reverse(side[i].begin(), side[i].end());
-    for (std::size_t j = 0; j + 1 < side[i].size(); ++j) nrm += OpenMesh::cross(side[i][j], side[i][j + 1]);
-  }
+  for (const auto& cp : side)
+    for (std::size_t j = 0; j + 1 < cp.size(); ++j) nrm += OpenMesh::cross(cp[j], cp[j + 1]);
   if (!(nrm.norm() > 0)) return std::nullopt;
   nrm.normalize();
   // the point at arc length `at` along a polyline
