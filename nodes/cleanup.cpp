@@ -31,11 +31,6 @@ struct Setup {
 // triangle (k odd), then one Catmull-Clark step
 int quads_of_polygon(int k) { return k < 3 ? 0 : k % 2 == 0 ? 2 * (k - 2) : 2 * (k - 3) + 3; }
 
-// R4: a region larger than max_quad_area per M_H0 quad its polygon will get
-bool size_ok(const Setup& c, double area, int corners) {
-  return !(c.max_quad_area > 0 && corners >= 3 && area / quads_of_polygon(corners) > c.max_quad_area);
-}
-
 struct BoundaryHalfedge {
   int from, to, side;  // side: label across, -1 = mesh boundary
   bool cut;
@@ -46,6 +41,21 @@ std::string fmt(double v) {
   s.precision(3);
   s << v;
   return s.str();
+}
+
+// marks a rule as failed and appends why to the status' reason
+void add_failure(RegionStatus& st, bool& flag, const std::string& why) {
+  flag = false;
+  if (!st.reason.empty()) st.reason += "; ";
+  st.reason += why;
+}
+
+// R4 on a status whose area and corners are known: fails a region with more area per M_H0
+// quad its polygon will get than c.max_quad_area (0 = not applied yet)
+void check_size(const Setup& c, RegionStatus& st) {
+  if (c.max_quad_area > 0 && st.r4 && st.corners >= 3 && st.area / quads_of_polygon(st.corners) > c.max_quad_area)
+    add_failure(st, st.r4,
+                "R4: area " + fmt(st.area / quads_of_polygon(st.corners)) + " per M_H0 quad > " + fmt(c.max_quad_area));
 }
 
 // per-thread vertex marks (stamped, so no clearing between regions); results never depend on them
@@ -71,11 +81,7 @@ RegionStatus evaluate(const Setup& c, const Lab& lab, int r, const int* fb, cons
   const std::size_t nv = c.mesh.n_vertices();
   split = Split::None;
   const int nfr = int(fe - fb);
-  auto fail = [&](bool& flag, const std::string& why) {
-    flag = false;
-    if (!st.reason.empty()) st.reason += "; ";
-    st.reason += why;
-  };
+  auto fail = [&](bool& flag, const std::string& why) { add_failure(st, flag, why); };
   for (const int* it = fb; it != fe; ++it) st.area += c.geo.area[*it];
   // R1: normals and plane distance
   const double cosmin = std::cos(c.p.normal_tol_deg * M_PI / 180.0);
@@ -241,8 +247,7 @@ RegionStatus evaluate(const Setup& c, const Lab& lab, int r, const int* fb, cons
     }
   }
   st.corners = ncorners;
-  if (!size_ok(c, st.area, ncorners))
-    fail(st.r4, "R4: area " + fmt(st.area / quads_of_polygon(ncorners)) + " per M_H0 quad > " + fmt(c.max_quad_area));
+  check_size(c, st);
   if (!st.r1) split = Split::Normal;
   else if (!st.r2 || !st.r3 || !st.r4) split = (st.r2 && ncorners < 3) ? Split::Spatial3 : Split::Spatial2;
   return st;
@@ -564,13 +569,15 @@ double median_quad_area(const std::vector<RegionStatus>& st) {
   return a[a.size() / 2];
 }
 
-// R4 on a status evaluated before the bound was known
-void apply_size_rule(const Setup& c, RegionStatus& s, Split& kind) {
-  if (!s.r4 || size_ok(c, s.area, s.corners)) return;
-  s.r4 = false;
-  if (!s.reason.empty()) s.reason += "; ";
-  s.reason += "R4: area " + fmt(s.area / quads_of_polygon(s.corners)) + " per M_H0 quad > " + fmt(c.max_quad_area);
-  if (kind == Split::None) kind = Split::Spatial2;
+// R4's bound from the statuses of the input partition (the median area per M_H0 quad times
+// max_quad_area_ratio), applied to those statuses, which were evaluated without it
+void set_size_bound(Setup& c, std::vector<RegionStatus>& st, std::vector<Split>& kinds) {
+  if (!(c.p.max_quad_area_ratio > 0)) return;
+  c.max_quad_area = c.p.max_quad_area_ratio * median_quad_area(st);
+  for (std::size_t r = 0; r < st.size(); ++r) {
+    check_size(c, st[r]);
+    if (!st[r].r4 && kinds[r] == Split::None) kinds[r] = Split::Spatial2;
+  }
 }
 
 }  // namespace
@@ -586,10 +593,7 @@ std::vector<RegionStatus> check_regions(const TriMesh& tm, const Partition& part
     Setup c{tm.mesh, geo, adj, mean_edge_length(adj), p};
     std::vector<Split> kinds;
     st = check_all(c, part.labels, part.num_regions, &kinds, nullptr);
-    if (p.max_quad_area_ratio > 0) {
-      c.max_quad_area = p.max_quad_area_ratio * median_quad_area(st);
-      for (int r = 0; r < part.num_regions; ++r) apply_size_rule(c, st[r], kinds[r]);
-    }
+    set_size_bound(c, st, kinds);
   });
   return st;
 }
@@ -647,11 +651,7 @@ CleanupResult cleanup(const TriMesh& tm, const Partition& part, const Constraint
       }
       std::vector<RegionStatus> next_st = check_all(c, labels, n, &kinds, nullptr, reuse, reuse_kind);
       st = std::move(next_st);
-      if (round == 0 && p.max_quad_area_ratio > 0) {
-        // R4's bound: the median area per M_H0 quad of the input regions, times the ratio
-        c.max_quad_area = p.max_quad_area_ratio * median_quad_area(st);
-        for (int r = 0; r < n; ++r) apply_size_rule(c, st[r], kinds[r]);
-      }
+      if (round == 0) set_size_bound(c, st, kinds);
       const int failing = int(std::count_if(st.begin(), st.end(), [](const auto& s) { return !s.ok(); }));
       res.rounds = round;
       // a cycle of length 1 or 2 (same failures, same region count) means no progress
