@@ -49,7 +49,9 @@ SampleSet metro_samples(const TriangleSoup& soup, std::size_t samples, std::uint
 //! outward; exact double-precision distance in the callback).
 class ClosestPointIndex {
  public:
+  //! keeps a pointer to `soup`, which must outlive the index
   explicit ClosestPointIndex(const TriangleSoup& soup);
+  explicit ClosestPointIndex(TriangleSoup&&) = delete;  // a temporary would dangle
   ~ClosestPointIndex();
   ClosestPointIndex(const ClosestPointIndex&) = delete;
   ClosestPointIndex& operator=(const ClosestPointIndex&) = delete;
