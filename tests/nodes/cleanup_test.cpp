@@ -155,30 +155,23 @@ TEST(Cleanup, PlaneToleranceInMeanEdgesMatchesTheChecker) {
 TEST(Cleanup, RejectsBadParameters) {
   TriMesh m = grid_for_test(2);
   Partition p = uniform(m, std::vector<int>(m.num_faces(), 0));
+  auto rejected = [&](const CleanupParams& bad, const std::string& names) {
+    try {
+      cleanup(m, p, nullptr, bad);
+      ADD_FAILURE() << "accepted, expected an error naming " << names;
+    } catch (const InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find(names), std::string::npos) << e.what();
+    }
+  };
   CleanupParams bad;
   bad.plane_tol_rel = 0;
-  try {
-    cleanup(m, p, nullptr, bad);
-    FAIL();
-  } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("must be > 0"), std::string::npos) << e.what();
-  }
+  rejected(bad, "must be > 0");
   CleanupParams neg;
   neg.convex_tol_edges = -1;
-  try {
-    cleanup(m, p, nullptr, neg);
-    FAIL();
-  } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("convex_tol_edges"), std::string::npos) << e.what();
-  }
+  rejected(neg, "convex_tol_edges");
   CleanupParams big;
   big.max_quad_area_ratio = -2;
-  try {
-    cleanup(m, p, nullptr, big);
-    FAIL();
-  } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("max_quad_area_ratio"), std::string::npos) << e.what();
-  }
+  rejected(big, "max_quad_area_ratio");
   p.labels[0] = 5;
   EXPECT_THROW(cleanup(m, p, nullptr), InvalidInput);
 }

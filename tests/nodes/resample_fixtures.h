@@ -16,9 +16,11 @@
 #include "nodes/detect_features.h"
 #include "nodes/domain.h"
 #include "nodes/extract.h"
+#include "nodes/hausdorff.h"
 #include "nodes/multires_analysis.h"
 #include "nodes/normal_cvt.h"
 #include "nodes/quadrangulate.h"
+#include "nodes/resample.h"
 #include "nodes/sample_regions.h"
 #include "nodes/smooth_normals.h"
 #include "nodes/spatial_cvt.h"
@@ -41,6 +43,10 @@ struct Domain {
   PolyMesh coarse;
   QuadMesh quads;
 };
+
+inline ResampleResult resample_domain(const Domain& d, const ResampleParams& p = {}) {
+  return resample(d.mesh, d.partition, d.coarse, d.quads, p);
+}
 
 // The shape path of graphs/shape.yaml up to M_H0 (smooth normals, normal-CVT, sample regions,
 // spatial-CVT, cleanup, extract, quadrangulate, node defaults) on data/NAME, with feature
@@ -232,61 +238,17 @@ inline Domain single_region(TriMesh mesh, const std::vector<double>& fractions =
   return d;
 }
 
-// point-triangle distance (Ericson, Real-Time Collision Detection 5.1.5)
-inline Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  using OpenMesh::dot;
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
-  if (d1 <= 0 && d2 <= 0) return a;
-  const Vec3 bp = p - b;
-  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
-  if (d3 >= 0 && d4 <= d3) return b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
-  const Vec3 cp = p - c;
-  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
-  if (d6 >= 0 && d5 <= d6) return c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-  const double denom = 1.0 / (va + vb + vc);
-  return a + ab * (vb * denom) + ac * (vc * denom);
-}
-
-// max over the sample points (vertices and face centroids of `from`) of the distance to `to`;
-// brute force with a bounding-sphere cull, for small meshes only
+// max over the sample points (vertices, and face centroids when `centroids`, of `from`) of the
+// distance to the surface of `to` (nodes/hausdorff.h's exact closest points)
 inline double one_sided_distance(const TriMesh& from, const TriMesh& to, bool centroids = true) {
   std::vector<Vec3> samples;
   for (auto v : from.mesh.vertices()) samples.push_back(from.mesh.point(v));
-  for (auto f : from.mesh.faces()) {
-    if (!centroids) break;
-    Vec3 c(0, 0, 0);
-    for (auto v : from.mesh.fv_range(f)) c += from.mesh.point(v);
-    samples.push_back(c / 3.0);
-  }
-  struct Tri {
-    Vec3 a, b, c, center;
-    double radius;
-  };
-  std::vector<Tri> tris;
-  for (auto f : to.mesh.faces()) {
-    std::array<Vec3, 3> p;
-    int j = 0;
-    for (auto v : to.mesh.fv_range(f)) p[j++] = to.mesh.point(v);
-    const Vec3 c = (p[0] + p[1] + p[2]) / 3.0;
-    tris.push_back({p[0], p[1], p[2], c, std::max({(p[0] - c).norm(), (p[1] - c).norm(), (p[2] - c).norm()})});
-  }
-  double worst = 0;
-  for (const auto& s : samples) {
-    double best = 1e300;
-    for (const auto& t : tris) {
-      if ((s - t.center).norm() - t.radius >= best) continue;
-      best = std::min(best, (closest_on_triangle(s, t.a, t.b, t.c) - s).norm());
-    }
-    worst = std::max(worst, best);
-  }
-  return worst;
+  if (centroids)
+    for (auto f : from.mesh.faces()) samples.push_back(from.mesh.calc_face_centroid(f));
+  const TriangleSoup soup = soup_from_mesh(to.mesh);  // the index keeps a view of it
+  const ClosestPointIndex index(soup);
+  const std::vector<double> d = index.distances(samples);
+  return d.empty() ? 0.0 : *std::max_element(d.begin(), d.end());
 }
 
 inline double volume(const TriMesh& t) {

@@ -30,12 +30,11 @@ TEST(ResampleScans, FandiskSharpEdgesStaySharp) {
   const auto& d = testing::shape_domain("fandisk.obj", 20);
   const TriMesh& mesh = d.mesh;
   const Constraints& features = d.features;
-  const Partition& part = d.partition;
   const PolyMesh& coarse = d.coarse;
   const QuadMesh& quads = d.quads;
   ResampleParams p;
   p.levels = 4;
-  const auto r = resample(mesh, part, coarse, quads, p);
+  const auto r = testing::resample_domain(d, p);
   const auto& fin = r.surface.levels.back();
   const CatmarkHierarchy h = CatmarkHierarchy::from_quads(int(quads.points.size()), quads.faces, quads.creases, 4);
   const auto fine_creases = h.creases(3);
@@ -49,7 +48,7 @@ TEST(ResampleScans, FandiskSharpEdgesStaySharp) {
     const auto he = mesh.mesh.find_halfedge(OMesh::VertexHandle(e.v0), OMesh::VertexHandle(e.v1));
     ASSERT_TRUE(he.is_valid());
     const auto f0 = mesh.mesh.face_handle(he), f1 = mesh.mesh.face_handle(mesh.mesh.opposite_halfedge_handle(he));
-    if (!f0.is_valid() || !f1.is_valid() || part.labels[f0.idx()] == part.labels[f1.idx()]) continue;
+    if (!f0.is_valid() || !f1.is_valid() || d.partition.labels[f0.idx()] == d.partition.labels[f1.idx()]) continue;
     cut_features.push_back({mesh.point(e.v0), mesh.point(e.v1)});
     cut_length += (mesh.point(e.v1) - mesh.point(e.v0)).norm();
   }

@@ -96,16 +96,15 @@ TEST(Resample, CubeSphereL4) {
 struct OptionRuns {
   ResampleResult plain, one, two;
 };
-template <class Domain>
-OptionRuns with_option(const Domain& d, int ResampleParams::*option, int value) {
+OptionRuns with_option(const testing::Domain& d, int ResampleParams::*option, int value) {
   ResampleParams p;
   p.levels = 3;
-  OptionRuns r{resample(d.mesh, d.partition, d.coarse, d.quads, p), {}, {}};
+  OptionRuns r{testing::resample_domain(d, p), {}, {}};
   p.*option = value;
   p.threads = 1;
-  r.one = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  r.one = testing::resample_domain(d, p);
   p.threads = 2;
-  r.two = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  r.two = testing::resample_domain(d, p);
   return r;
 }
 
@@ -338,7 +337,7 @@ TEST(Resample, SmallBunnyThroughThePipeline) {
   const QuadMesh& quads = d.quads;
   ResampleParams p;
   p.levels = 4;
-  auto r = resample(mesh, part, coarse, quads, p);
+  auto r = testing::resample_domain(d, p);
   const auto& fin = r.surface.levels.back();
   EXPECT_EQ(fin.faces.size(), quads.faces.size() * 64);
   const TriangleSoup a = soup_from_mesh(mesh.mesh);
@@ -350,10 +349,7 @@ TEST(Resample, SmallBunnyThroughThePipeline) {
   std::printf("bunny_small L=4: %zu M_H0 quads, Hausdorff %.4f %% of the bbox diagonal, volume ratio %.5f\n",
               quads.faces.size(), 100 * hd.max / hd.diag_a, vr);
   // finest control points lie on the input
-  double on = 0;
-  ClosestPointIndex idx(a);
-  for (const auto& q : fin.points) on = std::max(on, idx.distance(q));
-  EXPECT_LT(on, 1e-9 * hd.diag_a);
+  EXPECT_LT(testing::one_sided_distance(r.finest, mesh, false), 1e-9 * hd.diag_a);
   EXPECT_LT(hd.max / hd.diag_a, 0.01);
   EXPECT_GT(vr, 0.99);
   EXPECT_LT(vr, 1.01);
@@ -418,28 +414,21 @@ TEST(Resample, BalanceEvensOutTheM_H0QuadAreas) {
   const double before = spread(plain.surface), after = spread(one.surface);
   std::printf("bunny_small: largest / median M_H0 quad area %.2f -> %.2f with balance 20\n", before, after);
   EXPECT_LT(after, 0.8 * before);
-  const TriangleSoup a = soup_from_mesh(d.mesh.mesh);
-  ClosestPointIndex idx(a);
-  double on = 0;
-  for (const auto& q : one.surface.levels.back().points) on = std::max(on, idx.distance(q));
-  EXPECT_LT(on, 1e-9 * d.mesh.bbox_diagonal());
+  EXPECT_LT(testing::one_sided_distance(one.finest, d.mesh, false), 1e-9 * d.mesh.bbox_diagonal());
 }
 
 TEST(Resample, UntangleRemovesFoldsOnTheSmallBunny) {
   const auto& d = testing::shape_domain("bunny_small.obj");
   const TriMesh& mesh = d.mesh;
-  const Partition& part = d.partition;
-  const PolyMesh& coarse = d.coarse;
-  const QuadMesh& quads = d.quads;
   ResampleParams p;
   p.levels = 4;
   p.untangle = 0;
-  const auto r0 = resample(mesh, part, coarse, quads, p);
+  const auto r0 = testing::resample_domain(d, p);
   p.untangle = ResampleParams{}.untangle;
   p.threads = 1;
-  const auto r1 = resample(mesh, part, coarse, quads, p);
+  const auto r1 = testing::resample_domain(d, p);
   p.threads = 2;
-  const auto r2 = resample(mesh, part, coarse, quads, p);
+  const auto r2 = testing::resample_domain(d, p);
   const int f0 = fold_edges(r0.finest), f1 = fold_edges(r1.finest);
   std::printf("bunny_small L=4: fold edges %d without untangling, %d with %d sweeps (input: %d)\n", f0, f1,
               p.untangle, fold_edges(mesh));
@@ -448,11 +437,8 @@ TEST(Resample, UntangleRemovesFoldsOnTheSmallBunny) {
   EXPECT_LE(f1, f0 / 2);
   // still on the input, same result for 1 and 2 threads
   const TriangleSoup a = soup_from_mesh(mesh.mesh);
-  ClosestPointIndex idx(a);
   const auto& fin = r1.surface.levels.back();
-  double on = 0;
-  for (const auto& q : fin.points) on = std::max(on, idx.distance(q));
-  EXPECT_LT(on, 1e-9 * referenced_bbox(a).diagonal());
+  EXPECT_LT(testing::one_sided_distance(r1.finest, mesh, false), 1e-9 * referenced_bbox(a).diagonal());
   ASSERT_EQ(fin.points.size(), r2.surface.levels.back().points.size());
   for (std::size_t v = 0; v < fin.points.size(); ++v) ASSERT_EQ(fin.points[v], r2.surface.levels.back().points[v]);
   // the symmetric Hausdorff max does not rise
