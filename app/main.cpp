@@ -153,7 +153,7 @@ using namespace patina;
 using namespace patina::app;
 
 int main(int argc, char** argv) {
-  patina::tune_allocator();
+  patina::tune_allocator(argv);
   forward_to_viewer(argc, argv);
   Registry registry;
   try {

@@ -1,17 +1,64 @@
 #include "framework/allocator.h"
 
 #include <cstddef>  // defines __GLIBC__ on glibc
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
+#include <unistd.h>
 #endif
 
 namespace patina {
 
-void tune_allocator() {
+namespace {
+
 #if defined(__GLIBC__)
+bool kernel_offers_thp() {
+  std::ifstream f("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string mode;
+  std::getline(f, mode);
+  return !mode.empty() && mode.find("[never]") == std::string::npos;
+}
+
+//! re-executes the program with glibc's THP tunable; returns only when it does not
+void reexec_with_huge_pages(char** argv) {
+  if (const char* off = std::getenv("PATINA_NO_HUGE_PAGES"); off && *off && std::string(off) != "0") return;
+  const char* t = std::getenv("GLIBC_TUNABLES");
+  std::string tunables = t ? t : "";
+  if (tunables.find("glibc.malloc.hugetlb") != std::string::npos) return;  // chosen already (by us or the user)
+  if (!kernel_offers_thp()) return;
+  std::string cmdline;
+  std::vector<char*> args;
+  if (argv) {
+    for (char** a = argv; *a; ++a) args.push_back(*a);
+  } else {
+    std::ifstream f("/proc/self/cmdline", std::ios::binary);
+    cmdline.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    for (std::size_t i = 0; i < cmdline.size(); i += std::char_traits<char>::length(&cmdline[i]) + 1)
+      args.push_back(&cmdline[i]);
+  }
+  if (args.empty()) return;
+  args.push_back(nullptr);
+  tunables = tunables.empty() ? "glibc.malloc.hugetlb=1" : tunables + ":glibc.malloc.hugetlb=1";
+  if (setenv("GLIBC_TUNABLES", tunables.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", args.data());
+  // not replaced (no /proc, no permission): go on as we are, and do not try again in children
+}
+#endif
+
+}  // namespace
+
+void tune_allocator(char** argv) {
+#if defined(__GLIBC__)
+  reexec_with_huge_pages(argv);
   mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest accepted value (64-bit)
   mallopt(M_TRIM_THRESHOLD, -1);  // as unsigned: never trim
+#else
+  (void)argv;
 #endif
 }
 

@@ -9,6 +9,16 @@ namespace patina {
 //! defaults every one of them was mapped again and page-faulted in, which on the project's
 //! 2-core VMs cost about 40 % of the bunny's resample (bench/RESULTS.md). Peak memory is
 //! unchanged; the process keeps its peak until it exits.
-void tune_allocator();
+//!
+//! Transparent huge pages for the heap: glibc (>= 2.35) madvises its heap and arenas for THP
+//! only when the tunable `glibc.malloc.hugetlb=1` is set at process start, so when the kernel
+//! offers THP (`/sys/kernel/mm/transparent_hugepage/enabled` is not `[never]`) and
+//! GLIBC_TUNABLES does not mention it, this adds it and re-executes the program
+//! (/proc/self/exe) with the same arguments; argv == nullptr reads them from /proc/self/cmdline.
+//! A first touch of fresh memory costs one fault per 2 MiB instead of per 4 KiB: the bunny's
+//! cold resample node 2.6-2.8 s -> 2.1-2.2 s (bench/RESULTS.md). Results do not change.
+//! PATINA_NO_HUGE_PAGES=1 in the environment turns it off; if the exec fails, the program
+//! simply goes on without.
+void tune_allocator(char** argv = nullptr);
 
 }  // namespace patina
