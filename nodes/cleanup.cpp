@@ -376,6 +376,48 @@ double mean_edge_length(const FaceAdjacency& adj) {
   return n ? s / double(n) : 0.0;
 }
 
+// Region borders run along input edges; where one turns sharply at a vertex, a single face (a
+// "tooth") sits between its two border edges. A chart maps both of them onto one straight side,
+// which squeezes that face to nothing and its neighbours nearly so. A tooth whose apex lies
+// inside the other region (every other face around the apex has that label) moves across:
+// the border then runs along its third edge. Never across a constraint edge, never at a mesh
+// boundary, sequential in face order (deterministic). Returns the number of moves.
+int smooth_borders(const Setup& c, std::vector<int>& labels, int passes) {
+  const FaceAdjacency& adj = c.adj;
+  const int nf = adj.num_faces;
+  std::vector<int> count(*std::max_element(labels.begin(), labels.end()) + 1, 0);
+  for (int l : labels) ++count[l];
+  int moves = 0;
+  for (int pass = 0; pass < passes; ++pass) {
+    int moved = 0;
+    for (int f = 0; f < nf; ++f) {
+      const int a = labels[f];
+      int other = -1, n_other = 0, k_same = -1;
+      bool ok = true;
+      for (int k = 0; k < 3 && ok; ++k) {
+        const int g = adj.nbr[3 * std::size_t(f) + k];
+        if (g < 0) ok = false;
+        else if (labels[g] == a) k_same = k;
+        else if (adj.cut[3 * std::size_t(f) + k] || (other >= 0 && labels[g] != other)) ok = false;
+        else other = labels[g], ++n_other;
+      }
+      if (!ok || n_other < 2 || count[a] <= c.p.min_region_faces) continue;
+      // the apex: the vertex opposite the edge to its own region (any vertex for an island)
+      const int apex = k_same >= 0 ? adj.to[3 * std::size_t(f) + (k_same + 1) % 3] : adj.from[3 * std::size_t(f)];
+      const auto vh = OMesh::VertexHandle(apex);
+      if (c.mesh.is_boundary(vh)) continue;
+      for (auto fh : c.mesh.vf_range(vh))
+        if (fh.idx() != f && labels[fh.idx()] != other) ok = false;
+      if (!ok) continue;
+      labels[f] = other;
+      --count[a], ++count[other], ++moved;
+    }
+    moves += moved;
+    if (moved == 0) break;
+  }
+  return moves;
+}
+
 void validate(const TriMesh& tm, const Partition& part, const CleanupParams& p) {
   const int nf = int(tm.mesh.n_faces());
   if (nf == 0) throw InvalidInput("cleanup: the mesh has no faces");
@@ -622,6 +664,7 @@ CleanupResult cleanup(const TriMesh& tm, const Partition& part, const Constraint
     std::vector<std::pair<int, int>> history;
     int stalled = 0;
     for (int round = 0;; ++round) {
+      if (p.smooth_borders > 0 && n > 1) smooth_borders(c, labels, p.smooth_borders);
       std::vector<const RegionStatus*> reuse;
       std::vector<Split> reuse_kind;
       if (!prev_labels.empty()) {

@@ -50,6 +50,7 @@ struct CleanupParams {
   bool merge_across_parents = false;  // merge-back may also join regions of different parents (P_N regions)
   int min_region_faces = 4;     // pieces of a split below this many faces join a sibling, [1, 1e6]
   double max_quad_area_ratio = 4;  // R4 area per M_H0 quad / its median over the input regions, 0 = off
+  int smooth_borders = 0;       // passes moving "teeth" (a face with two border edges to one region) across, 0 = off
   int threads = 0;              // 0 = all cores; does not change results
 };
 

@@ -150,9 +150,12 @@ NodeSpec cleanup_spec() {
               ParamSpec::integer("min_region_faces", d.min_region_faces, 1, 1e6, "faces; smaller split pieces rejoin a sibling"),
               ParamSpec::real("max_quad_area_ratio", d.max_quad_area_ratio, 0, 1e6,
                               "R4: split a region whose area per M_H0 quad exceeds this x the input regions' median (0 = off)"),
+              ParamSpec::integer("smooth_borders", d.smooth_borders, 0, 1000,
+                                 "passes moving border teeth (a face with two border edges to one region around its apex) across (0 = off)"),
               ParamSpec::integer("threads", d.threads, 0, 1024, "0 = all cores").no_effect()};
   s.run = [](const NodeInputs& i, const ParamSet& ps, Context& ctx) {
     CleanupParams p;
+    p.smooth_borders = int(ps.get_int("smooth_borders"));
     p.normal_tol_deg = ps.get_real("normal_tol_deg");
     p.plane_tol_rel = ps.get_real("plane_tol_rel");
     p.boundary_c = ps.get_real("boundary_c");

@@ -54,6 +54,87 @@ TEST(Cleanup, FlatQuadrantsPassUnchanged) {
   EXPECT_LT(merged.partition.num_regions, 4);
 }
 
+namespace {
+// faces with two edges on the border to one other region, around an apex inside that region
+int teeth(const TriMesh& m, const std::vector<int>& lab) {
+  int n = 0;
+  for (auto fh : m.mesh.faces()) {
+    const int a = lab[fh.idx()];
+    int other = -1, borders = 0, same = 0;
+    OMesh::HalfedgeHandle own;
+    for (auto h : m.mesh.fh_range(fh)) {
+      const auto g = m.mesh.opposite_face_handle(h);
+      if (!g.is_valid()) { borders = -9; break; }
+      if (lab[g.idx()] == a) { ++same, own = h; continue; }
+      if (other >= 0 && lab[g.idx()] != other) { borders = -9; break; }
+      other = lab[g.idx()], ++borders;
+    }
+    if (borders != 2 || same != 1) continue;
+    const auto apex = m.mesh.to_vertex_handle(m.mesh.next_halfedge_handle(own));
+    if (m.mesh.is_boundary(apex)) continue;
+    bool inside = true;
+    for (auto g : m.mesh.vf_range(apex)) inside = inside && (g == fh || lab[g.idx()] == other);
+    n += inside;
+  }
+  return n;
+}
+}  // namespace
+
+TEST(Cleanup, SmoothBordersMovesTeethAcross) {
+  TriMesh m = grid_for_test(8);
+  std::vector<int> quadrants(m.num_faces());
+  for (int f = 0; f < int(m.num_faces()); ++f) {
+    const Vec3 c = m.mesh.calc_face_centroid(OMesh::FaceHandle(f));
+    quadrants[f] = (c[0] > 4) + 2 * (c[1] > 4);
+  }
+  // the triangles of region 1 (x > 4, y < 4) that touch the border x = 4 with an edge, and of
+  // region 2 touching y = 4: moved across, each one sticks into its old region as a tooth
+  std::vector<int> lab = quadrants;
+  int moved = 0;
+  for (auto fh : m.mesh.faces()) {
+    const Vec3 c = m.mesh.calc_face_centroid(fh);
+    bool on_x4 = false, on_y4 = false;
+    for (auto h : m.mesh.fh_range(fh)) {
+      const Vec3 a = m.mesh.point(m.mesh.from_vertex_handle(h)), b = m.mesh.point(m.mesh.to_vertex_handle(h));
+      on_x4 = on_x4 || (a[0] == 4 && b[0] == 4);
+      on_y4 = on_y4 || (a[1] == 4 && b[1] == 4);
+    }
+    const int f = fh.idx();
+    if (quadrants[f] == 1 && on_x4 && c[1] > 1 && c[1] < 2) lab[f] = 0, ++moved;
+    if (quadrants[f] == 2 && on_y4 && c[0] > 1 && c[0] < 2) lab[f] = 0, ++moved;
+  }
+  ASSERT_GE(moved, 2);
+  ASSERT_EQ(teeth(m, lab), moved);
+  CleanupParams p;
+  p.merge_back = false;
+  p.smooth_borders = 5;
+  CleanupResult r = cleanup(m, uniform(m, lab), nullptr, p);
+  EXPECT_EQ(r.failing, 0) << rep_dump(r);
+  EXPECT_EQ(r.partition.labels, quadrants);
+  EXPECT_EQ(teeth(m, r.partition.labels), 0);
+  // off: the teeth stay (they are too small for R3 to see)
+  p.smooth_borders = 0;
+  EXPECT_EQ(teeth(m, cleanup(m, uniform(m, lab), nullptr, p).partition.labels), moved);
+}
+
+TEST(Cleanup, SmoothBordersKeepsTheInvariantsOnAScan) {
+  TriMesh m = load_mesh_for_test(data_path("demosthenes_lowres.obj"));
+  Partition pn = normal_cvt(m, smoothed_normals_for_test(m), nullptr);
+  Partition ps = spatial_cvt(m, sample_regions(m, pn, nullptr), pn, nullptr);
+  CleanupParams p0, p1, p2;
+  p1.smooth_borders = p2.smooth_borders = 5;
+  p1.threads = 1;
+  p2.threads = 2;
+  const CleanupResult r0 = cleanup(m, ps, nullptr, p0), r = cleanup(m, ps, nullptr, p1);
+  EXPECT_EQ(r.partition.labels, cleanup(m, ps, nullptr, p2).partition.labels);
+  EXPECT_TRUE(check_labels(m, r.partition).empty());
+  EXPECT_TRUE(check_connected(m, r.partition, nullptr).empty());
+  EXPECT_EQ(r.failing, 0) << rep_dump(r);
+  const int before = teeth(m, r0.partition.labels), after = teeth(m, r.partition.labels);
+  std::printf("open bust: %d teeth without smoothing, %d with\n", before, after);
+  EXPECT_LT(after, before / 4);
+}
+
 TEST(Cleanup, AnnulusAndSinglePolygonRegionsAreSplit) {
   TriMesh m = grid_for_test(9);
   std::vector<int> lab(m.num_faces());
