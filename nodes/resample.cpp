@@ -24,6 +24,29 @@ EdgeKey key(int a, int b) { return {std::min(a, b), std::max(a, b)}; }
 
 double cross2(const Vec2& a, const Vec2& b) { return a[0] * b[1] - a[1] * b[0]; }
 
+// The unit input normal at a surface point: barycentric blend of the area-weighted vertex
+// normals of the input (untangle's and snap_to_creases' fold measure).
+struct InputNormals {
+  std::vector<Vec3> vn;
+  explicit InputNormals(const TriMesh& mesh) : vn(mesh.num_vertices(), Vec3(0, 0, 0)) {
+    for (int f = 0; f < int(mesh.num_faces()); ++f) {
+      const auto fv = mesh.face_vertices(f);
+      const Vec3 n = OpenMesh::cross(mesh.point(fv[1]) - mesh.point(fv[0]), mesh.point(fv[2]) - mesh.point(fv[0]));
+      for (int v : fv) vn[v] += n;
+    }
+  }
+  Vec3 operator()(const SurfacePoint& sp) const {
+    Vec3 n(0, 0, 0);
+    for (int j = 0; j < 3; ++j)
+      if (sp.v[j] >= 0 && sp.b[j] != 0) {
+        const double l = vn[sp.v[j]].norm();
+        if (l > 0) n += vn[sp.v[j]] * (sp.b[j] / l);
+      }
+    const double l = n.norm();
+    return l > 0 ? Vec3(n / l) : n;
+  }
+};
+
 // Quads around each finest vertex: inc[start[v] .. start[v + 1]) lists 4 f + j for every quad
 // f whose corner j is v.
 struct VertexQuads {
@@ -244,23 +267,7 @@ int untangle_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& char
                        int sweeps, double reach_factor, std::vector<Vec2>& vuv,
                        std::vector<SurfacePoint>& where, std::vector<Vec3>& pos) {
   const int nv = int(vuv.size()), nf = int(faces.size());
-  // unit input normal at each finest vertex: barycentric blend of area-weighted vertex normals
-  std::vector<Vec3> vn(mesh.num_vertices(), Vec3(0, 0, 0));
-  for (int f = 0; f < int(mesh.num_faces()); ++f) {
-    const auto fv = mesh.face_vertices(f);
-    const Vec3 n = OpenMesh::cross(mesh.point(fv[1]) - mesh.point(fv[0]), mesh.point(fv[2]) - mesh.point(fv[0]));
-    for (int v : fv) vn[v] += n;
-  }
-  auto normal_at = [&](const SurfacePoint& sp) {
-    Vec3 n(0, 0, 0);
-    for (int j = 0; j < 3; ++j)
-      if (sp.v[j] >= 0 && sp.b[j] != 0) {
-        const double l = vn[sp.v[j]].norm();
-        if (l > 0) n += vn[sp.v[j]] * (sp.b[j] / l);
-      }
-    const double l = n.norm();
-    return l > 0 ? Vec3(n / l) : n;
-  };
+  const InputNormals normal_at(mesh);
   std::vector<Vec3> nrm(nv);
   for (int v = 0; v < nv; ++v) nrm[v] = normal_at(where[v]);
   const VertexQuads vq(nv, faces);
@@ -298,13 +305,16 @@ int untangle_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& char
       return vuv[v];
     };
     double m = 0;
+    int hint = -1;  // the last sample's chart triangle: locate_hinted returns what locate would
     static constexpr double w[4][3] = {{1.0 / 3, 1.0 / 3, 1.0 / 3}, {0.5, 0.5, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5}};
     for (const auto& t : split_quad(q, pos)) {
       const Vec2 u0 = uv_of(t[0]), u1 = uv_of(t[1]), u2 = uv_of(t[2]);
       for (const auto& s : w) {
         const Vec2 u = u0 * s[0] + u1 * s[1] + u2 * s[2];
         const Vec3 c = pos[t[0]] * s[0] + pos[t[1]] * s[1] + pos[t[2]] * s[2];
-        m = std::max(m, (loc.locate(mesh, u).position(mesh) - c).norm());
+        const SurfacePoint sp = loc.locate_hinted(mesh, u, hint);
+        hint = sp.tri;
+        m = std::max(m, (sp.position(mesh) - c).norm());
       }
     }
     return m;
@@ -366,6 +376,212 @@ int untangle_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& char
         for (int i = start[v]; i < start[v + 1]; ++i) check.push_back(inc[i] / 4);
       std::sort(check.begin(), check.end());
       check.erase(std::unique(check.begin(), check.end()), check.end());
+    }
+  });
+  int total = 0;
+  for (int m : moved) total += m;
+  return total;
+}
+
+// Input creases below the feature angle are followed by no chain, and a finest edge crossing
+// one cuts the bend off: up to a quarter of the edge times the sine of the bend. Where a finest
+// edge crosses (in its chart) an interior input edge bent by at least `min_deg`, the endpoint
+// nearer the crossing (else the other one) moves onto it, if it is free (strictly inside its
+// chart), no other crossing took it, its quads stay strictly convex in the chart, their
+// triangles get no farther from the surface (centroids and edge midpoints against the surface
+// point at the same chart position, as untangle measures it) and none of them turns to face
+// away from the input (cosine with the input normal below kFoldCos, unless it did already and
+// gets no worse). The finest level then has a vertex on the crease at each crossing, and its
+// edges between them follow the crease. Most bent edges first, each chart in a fixed order,
+// charts in parallel over disjoint vertices: the result does not depend on the thread count.
+// Returns the number of moved vertices.
+int snap_to_creases(const TriMesh& mesh, const std::vector<RegionChart>& charts,
+                    const std::vector<std::unique_ptr<ChartLocator>>& locators,
+                    const std::vector<std::array<int, 4>>& faces, const std::vector<int>& face_chart,
+                    const std::vector<std::array<Vec2, 4>>& corner_uv, const std::vector<char>& on_border,
+                    double min_deg, std::vector<Vec2>& vuv, std::vector<SurfacePoint>& where, std::vector<Vec3>& pos) {
+  const int nv = int(vuv.size());
+  const VertexQuads vq(nv, faces);
+  const double min_cos = std::cos(min_deg * M_PI / 180.0);
+  auto uv_at = [&](int f, int j, int moved, const Vec2& to) {
+    const int v = faces[f][j];
+    return v == moved ? to : on_border[v] ? corner_uv[f][j] : vuv[v];
+  };
+  auto area2 = [&](int f, int moved, const Vec2& to) {
+    double a = 0;
+    for (int j = 0; j < 4; ++j) a += cross2(uv_at(f, j, moved, to), uv_at(f, (j + 1) % 4, moved, to));
+    return a;
+  };
+  auto convex_after = [&](int v, const Vec2& to) {
+    for (int k = vq.start[v]; k < vq.start[v + 1]; ++k) {
+      const int f = vq.inc[k] / 4;
+      const double a0 = area2(f, -1, to), sign = a0 > 0 ? 1.0 : -1.0;
+      for (int j = 0; j < 4; ++j) {
+        const Vec2 p0 = uv_at(f, j, v, to), p1 = uv_at(f, (j + 1) % 4, v, to), p2 = uv_at(f, (j + 2) % 4, v, to);
+        if (!(sign * cross2(p1 - p0, p2 - p1) > 1e-3 * std::fabs(a0))) return false;
+      }
+    }
+    return true;
+  };
+  std::vector<Vec3> fn(mesh.num_faces());
+  for (int f = 0; f < int(mesh.num_faces()); ++f) {
+    const auto fv = mesh.face_vertices(f);
+    const Vec3 n = OpenMesh::cross(mesh.point(fv[1]) - mesh.point(fv[0]), mesh.point(fv[2]) - mesh.point(fv[0]));
+    fn[f] = n.norm() > 0 ? Vec3(n.normalized()) : n;
+  }
+  std::vector<std::vector<int>> quads_of(charts.size());
+  for (int f = 0; f < int(faces.size()); ++f) quads_of[face_chart[f]].push_back(f);
+  const InputNormals normal_at(mesh);
+  std::vector<Vec3> nrm(nv);
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 4096), [&](const auto& r) {
+    for (int v = r.begin(); v < r.end(); ++v) nrm[v] = normal_at(where[v]);
+  });
+  std::vector<char> taken(nv, 0);  // each vertex belongs to one chart: disjoint writes
+  // worst cosine between a triangle of v's quads (as split_quad splits them) and the input normal
+  auto quads_fold = [&](int v) {
+    double m = 1;
+    for (int k = vq.start[v]; k < vq.start[v + 1]; ++k)
+      for (const auto& t : split_quad(faces[vq.inc[k] / 4], pos)) {
+        const Vec3 n = OpenMesh::cross(pos[t[1]] - pos[t[0]], pos[t[2]] - pos[t[0]]);
+        const Vec3 r = nrm[t[0]] + nrm[t[1]] + nrm[t[2]];
+        const double l = n.norm() * r.norm();
+        m = std::min(m, l > 0 ? OpenMesh::dot(n, r) / l : 0.0);
+      }
+    return m;
+  };
+  // largest distance of v's quads' triangles (centroids, edge midpoints) from the surface point
+  // at the same chart position
+  auto quads_deviation = [&](int v, const ChartLocator* loc) {
+    double m = 0;
+    int hint = -1;  // the last sample's chart triangle: locate_hinted returns what locate would
+    static constexpr double w[4][3] = {{1.0 / 3, 1.0 / 3, 1.0 / 3}, {0.5, 0.5, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5}};
+    for (int k = vq.start[v]; k < vq.start[v + 1]; ++k) {
+      const int f = vq.inc[k] / 4;
+      const auto& q = faces[f];
+      for (const auto& t : split_quad(q, pos)) {
+        Vec2 u[3];
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 4; ++j)
+            if (q[j] == t[i]) u[i] = uv_at(f, j, -1, Vec2());
+        for (const auto& s : w) {
+          const Vec2 uu = u[0] * s[0] + u[1] * s[1] + u[2] * s[2];
+          const Vec3 c = pos[t[0]] * s[0] + pos[t[1]] * s[1] + pos[t[2]] * s[2];
+          const SurfacePoint sp = loc->locate_hinted(mesh, uu, hint);
+          hint = sp.tri;
+          m = std::max(m, (sp.position(mesh) - c).norm());
+        }
+      }
+    }
+    return m;
+  };
+  std::vector<int> moved(charts.size(), 0);
+  tbb::parallel_for(std::size_t(0), charts.size(), [&](std::size_t c) {
+    const RegionChart& ch = charts[c];
+    // the chart's bent interior edges, most bent first
+    std::vector<std::pair<EdgeKey, int>> half;  // chart edge, triangle
+    half.reserve(3 * ch.tris.size());
+    for (int t = 0; t < int(ch.tris.size()); ++t)
+      for (int j = 0; j < 3; ++j) half.emplace_back(key(ch.tris[t][j], ch.tris[t][(j + 1) % 3]), t);
+    std::sort(half.begin(), half.end());
+    std::vector<std::pair<double, EdgeKey>> bent;
+    for (std::size_t i = 0; i + 1 < half.size(); ++i) {
+      if (half[i].first != half[i + 1].first) continue;
+      const int f0 = ch.faces[half[i].second], f1 = ch.faces[half[i + 1].second];
+      ++i;
+      if (f0 == f1) continue;
+      const double cs = OpenMesh::dot(fn[f0], fn[f1]);
+      if (cs <= min_cos) bent.emplace_back(cs, half[i].first);
+    }
+    if (bent.empty()) return;
+    std::sort(bent.begin(), bent.end());
+    // the chart's finest edges, once each, and a grid over their chart boxes
+    std::vector<std::array<int, 3>> fe;  // quad, corner j, corner j + 1
+    {
+      // in order of first appearance over the chart's quads (face order, corner order)
+      std::vector<std::pair<EdgeKey, int>> all;
+      all.reserve(4 * quads_of[c].size());
+      for (int f : quads_of[c])
+        for (int j = 0; j < 4; ++j) all.emplace_back(key(faces[f][j], faces[f][(j + 1) % 4]), int(all.size()));
+      std::sort(all.begin(), all.end());
+      std::vector<int> first;
+      for (std::size_t i = 0; i < all.size(); ++i)
+        if (i == 0 || all[i].first != all[i - 1].first) first.push_back(all[i].second);
+      std::sort(first.begin(), first.end());
+      for (int o : first) {
+        const int f = quads_of[c][o / 4], j = o % 4;
+        fe.push_back({f, j, (j + 1) % 4});
+      }
+    }
+    Vec2 lo(1e300, 1e300), hi(-1e300, -1e300);
+    for (const auto& q : ch.uv) lo.minimize(q), hi.maximize(q);
+    const int g = std::clamp(int(std::sqrt(double(fe.size()) / 4.0)) + 1, 1, 1024);
+    const double cell = std::max(std::max(hi[0] - lo[0], hi[1] - lo[1]) / g, 1e-12) * (1 + 1e-9);
+    auto cell_range = [&](Vec2 a, Vec2 b, int& x0, int& x1, int& y0, int& y1) {
+      Vec2 mn = a, mx = a;
+      mn.minimize(b), mx.maximize(b);
+      x0 = std::clamp(int((mn[0] - lo[0]) / cell), 0, g - 1), x1 = std::clamp(int((mx[0] - lo[0]) / cell), 0, g - 1);
+      y0 = std::clamp(int((mn[1] - lo[1]) / cell), 0, g - 1), y1 = std::clamp(int((mx[1] - lo[1]) / cell), 0, g - 1);
+    };
+    std::vector<std::vector<int>> grid(std::size_t(g) * g);
+    for (int i = 0; i < int(fe.size()); ++i) {
+      int x0, x1, y0, y1;
+      cell_range(uv_at(fe[i][0], fe[i][1], -1, Vec2()), uv_at(fe[i][0], fe[i][2], -1, Vec2()), x0, x1, y0, y1);
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) grid[std::size_t(y) * g + x].push_back(i);
+    }
+    std::vector<int> cand;
+    for (const auto& [cs, e] : bent) {
+      const Vec2 a = ch.uv[e.first], b = ch.uv[e.second];
+      int x0, x1, y0, y1;
+      cell_range(a, b, x0, x1, y0, y1);
+      cand.clear();
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x)
+          for (int i : grid[std::size_t(y) * g + x]) cand.push_back(i);
+      std::sort(cand.begin(), cand.end());
+      cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+      for (int i : cand) {
+        const int f = fe[i][0];
+        const Vec2 p = uv_at(f, fe[i][1], -1, Vec2()), q = uv_at(f, fe[i][2], -1, Vec2());
+        // proper crossing of the segments p-q and a-b
+        const double d = cross2(q - p, b - a);
+        if (!(std::fabs(d) > 0)) continue;
+        const double s = cross2(a - p, b - a) / d, t = cross2(a - p, q - p) / d;
+        if (!(s > 0.02 && s < 0.98 && t > 0 && t < 1)) continue;
+        const Vec2 x = p + (q - p) * s;
+        const int near = s < 0.5 ? faces[f][fe[i][1]] : faces[f][fe[i][2]];
+        const int far = s < 0.5 ? faces[f][fe[i][2]] : faces[f][fe[i][1]];
+        for (int v : {near, far}) {
+          if (on_border[v] || where[v].tri < 0 || taken[v]) continue;
+          if (!convex_after(v, x)) continue;
+          // the move must not take the vertex's quads farther from the surface
+          // cheap checks first: the fold score, then the deviation (which locates 32 points)
+          const double fold_before = quads_fold(v);
+          const Vec2 u0 = vuv[v];
+          const SurfacePoint w0 = where[v];
+          const Vec3 p0 = pos[v], n0 = nrm[v];
+          const SurfacePoint w1 = locators[c]->locate(mesh, x);
+          const Vec3 p1 = w1.position(mesh), n1 = normal_at(w1);
+          auto set = [&](const Vec2& u, const SurfacePoint& w, const Vec3& p, const Vec3& n) {
+            vuv[v] = u, where[v] = w, pos[v] = p, nrm[v] = n;
+          };
+          set(x, w1, p1, n1);
+          if (quads_fold(v) < std::min(fold_before, kFoldCos)) {
+            set(u0, w0, p0, n0);
+            continue;
+          }
+          set(u0, w0, p0, n0);
+          const double before = quads_deviation(v, locators[c].get());
+          set(x, w1, p1, n1);
+          if (quads_deviation(v, locators[c].get()) > before) {
+            set(u0, w0, p0, n0);
+            continue;
+          }
+          taken[v] = 1;
+          ++moved[c];
+          break;
+        }
+      }
     }
   });
   int total = 0;
@@ -678,6 +894,9 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
   if (p.untangle > 0)
     untangle_in_charts(mesh, charts, locators, finest_faces, face_chart, corner_uv, on_border, p.untangle, p.untangle_reach, vuv,
                        where, finest);
+  if (p.snap_creases > 0)
+    snap_to_creases(mesh, charts, locators, finest_faces, face_chart, corner_uv, on_border, p.snap_creases, vuv, where,
+                    finest);
   const bool colors = !mesh.vertex_colors.empty();
   std::vector<Vec3> finest_colors(colors ? nv : 0);
   if (colors)
@@ -763,7 +982,7 @@ NodeSpec make_resample_spec() {
   const ResampleParams d;
   NodeSpec s;
   s.type = "resample";
-  s.version = 6;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8; 6: angle polygons, non-convex quad split
+  s.version = 7;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8; 6: angle polygons, non-convex quad split; 7: snap_creases 10
   s.doc = "Catmull-Clark multiresolution surface over M_H0: regions parameterized over their coarse polygons, "
           "finest level placed on the input, analysis into levels + detail vectors";
   s.inputs = {{"mesh", "TriMesh", "the input surface (its vertex colors and texture coordinates are carried to every level)"},
@@ -785,6 +1004,9 @@ NodeSpec make_resample_spec() {
                                  "stretch-minimizing reweighting rounds per chart (Yoshizawa et al. 2004; 0 = the plain map)"),
               ParamSpec::integer("balance", d.balance, 0, 1000,
                                  "Gauss-Seidel sweeps evening out the surface areas of the M_H0 quads inside each chart (0 = none)"),
+              ParamSpec::real("snap_creases", d.snap_creases, 0.0, 90.0,
+                              "input edges bent by at least this many degrees pull the nearer endpoint of each finest edge "
+                              "crossing them onto the crossing (0 = off)"),
               ParamSpec::integer("relax", d.relax, 0, 1000,
                                  "Gauss-Seidel sweeps relaxing the finest vertices inside their charts (0 = none)"),
               ParamSpec::integer("untangle", d.untangle, 0, 1000,
@@ -800,6 +1022,7 @@ NodeSpec make_resample_spec() {
     p.threads = int(ps.get_int("threads"));
     p.relax = int(ps.get_int("relax"));
     p.balance = int(ps.get_int("balance"));
+    p.snap_creases = ps.get_real("snap_creases");
     p.untangle = int(ps.get_int("untangle"));
     p.untangle_reach = ps.get_real("untangle_reach");
     p.stretch = int(ps.get_int("stretch"));

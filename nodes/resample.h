@@ -30,6 +30,7 @@ struct ResampleParams {
   double untangle_reach = 0.5;  // bound of an untangled vertex's move, x its shortest incident edge (0 = none)
   int relax = 0;   // Gauss-Seidel sweeps relaxing the finest vertices in their charts, [0, 1000]
   int balance = 0;  // Gauss-Seidel sweeps evening out the M_H0 quads' surface areas in their charts, [0, 1000]
+  double snap_creases = 10;  // input edges bent by at least this many degrees pull a finest vertex onto each crossing (0 = off), [0, 90]
   int threads = 0;                                      // 0 = all cores; does not change results
 };
 

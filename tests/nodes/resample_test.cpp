@@ -417,12 +417,81 @@ TEST(Resample, BalanceEvensOutTheM_H0QuadAreas) {
   EXPECT_LT(testing::one_sided_distance(one.finest, d.mesh, false), 1e-9 * d.mesh.bbox_diagonal());
 }
 
+namespace {
+// finest vertices lying on an input edge bent by at least min_deg (within 1e-9 of the diagonal,
+// away from its end points)
+int vertices_on_bent_edges(const TriMesh& mesh, const std::vector<Vec3>& pts, double min_deg) {
+  const double diag = mesh.bbox_diagonal(), tol = 1e-9 * diag, cell = 0.01 * diag;
+  std::map<std::array<long, 3>, std::vector<int>> grid;
+  auto cell_of = [&](const Vec3& p) {
+    return std::array<long, 3>{long(std::floor(p[0] / cell)), long(std::floor(p[1] / cell)), long(std::floor(p[2] / cell))};
+  };
+  for (int i = 0; i < int(pts.size()); ++i) grid[cell_of(pts[i])].push_back(i);
+  std::vector<char> on(pts.size(), 0);
+  for (auto eh : mesh.mesh.edges()) {
+    if (mesh.mesh.is_boundary(eh)) continue;
+    const auto h = mesh.mesh.halfedge_handle(eh, 0);
+    const Vec3 n0 = mesh.mesh.calc_face_normal(mesh.mesh.face_handle(h));
+    const Vec3 n1 = mesh.mesh.calc_face_normal(mesh.mesh.face_handle(mesh.mesh.opposite_halfedge_handle(h)));
+    if (OpenMesh::dot(n0, n1) > std::cos(min_deg * M_PI / 180)) continue;
+    const Vec3 a = mesh.mesh.point(mesh.mesh.from_vertex_handle(h)), b = mesh.mesh.point(mesh.mesh.to_vertex_handle(h));
+    const auto c0 = cell_of(a), c1 = cell_of(b);
+    for (long x = std::min(c0[0], c1[0]) - 1; x <= std::max(c0[0], c1[0]) + 1; ++x)
+      for (long y = std::min(c0[1], c1[1]) - 1; y <= std::max(c0[1], c1[1]) + 1; ++y)
+        for (long z = std::min(c0[2], c1[2]) - 1; z <= std::max(c0[2], c1[2]) + 1; ++z) {
+          const auto it = grid.find({x, y, z});
+          if (it == grid.end()) continue;
+          for (int i : it->second) {
+            const double t = OpenMesh::dot(pts[i] - a, b - a) / (b - a).sqrnorm();
+            if (t > 1e-6 && t < 1 - 1e-6 && (pts[i] - (a + (b - a) * t)).norm() < tol) on[i] = 1;
+          }
+        }
+  }
+  return int(std::count(on.begin(), on.end(), 1));
+}
+}  // namespace
+
+TEST(Resample, SnapCreasesPutsFinestVerticesOnBentInputEdges) {
+  const auto& d = testing::shape_domain("bunny_small.obj");
+  const TriMesh& mesh = d.mesh;
+  ResampleParams p;
+  p.levels = 4;
+  p.snap_creases = 0;
+  const auto r0 = testing::resample_domain(d, p);
+  p.snap_creases = 10;
+  p.threads = 1;
+  const auto r1 = testing::resample_domain(d, p);
+  p.threads = 2;
+  const auto r2 = testing::resample_domain(d, p);
+  const auto& f0 = r0.surface.levels.back();
+  const auto& f1 = r1.surface.levels.back();
+  ASSERT_EQ(f1.points.size(), r2.surface.levels.back().points.size());
+  for (std::size_t v = 0; v < f1.points.size(); ++v) ASSERT_EQ(f1.points[v], r2.surface.levels.back().points[v]);
+  const int on0 = vertices_on_bent_edges(mesh, f0.points, 10), on1 = vertices_on_bent_edges(mesh, f1.points, 10);
+  std::printf("bunny_small L=4: %d of %zu finest vertices on input edges bent by >= 10 deg without snapping, %d with\n", on0,
+              f0.points.size(), on1);
+  EXPECT_GT(on1, on0 + int(f1.points.size()) / 20);
+  // still on the input; fewer folds than the untangled level without it; the error falls
+  EXPECT_LT(testing::one_sided_distance(r1.finest, mesh, false), 1e-9 * mesh.bbox_diagonal());
+  EXPECT_LE(fold_edges(r1.finest), fold_edges(r0.finest));
+  const TriangleSoup a = soup_from_mesh(mesh.mesh);
+  HausdorffParams hp;
+  hp.samples = 100000;
+  const auto h0 = hausdorff(a, soup_from_quads(f0.points, f0.faces), hp);
+  const auto h1 = hausdorff(a, soup_from_quads(f1.points, f1.faces), hp);
+  std::printf("  Hausdorff max %.4f %% -> %.4f %%, mean %.5f %% -> %.5f %%\n", 100 * h0.max / h0.diag_a,
+              100 * h1.max / h1.diag_a, 100 * h0.mean / h0.diag_a, 100 * h1.mean / h1.diag_a);
+  EXPECT_LT(h1.mean, 0.9 * h0.mean);
+  EXPECT_LT(h1.forward.max, h0.forward.max);
+}
+
 TEST(Resample, UntangleRemovesFoldsOnTheSmallBunny) {
   const auto& d = testing::shape_domain("bunny_small.obj");
   const TriMesh& mesh = d.mesh;
   ResampleParams p;
   p.levels = 4;
   p.untangle = 0;
+  p.snap_creases = 0;  // untangling alone (SnapCreases... checks the snapping after it)
   const auto r0 = testing::resample_domain(d, p);
   p.untangle = ResampleParams{}.untangle;
   p.threads = 1;
