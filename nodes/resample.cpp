@@ -554,8 +554,9 @@ int snap_to_creases(const TriMesh& mesh, const std::vector<RegionChart>& charts,
         for (int v : {near, far}) {
           if (on_border[v] || where[v].tri < 0 || taken[v]) continue;
           if (!convex_after(v, x)) continue;
-          // the move must not take the vertex's quads farther from the surface
-          // cheap checks first: the fold score, then the deviation (which locates 32 points)
+          // a vertex with a quad facing away from the input stays; else no quad may face away
+          // after the move, nor get farther from the surface (the cheap check first: the
+          // deviation locates 32 points)
           const double fold_before = quads_fold(v);
           const Vec2 u0 = vuv[v];
           const SurfacePoint w0 = where[v];
@@ -566,7 +567,7 @@ int snap_to_creases(const TriMesh& mesh, const std::vector<RegionChart>& charts,
             vuv[v] = u, where[v] = w, pos[v] = p, nrm[v] = n;
           };
           set(x, w1, p1, n1);
-          if (quads_fold(v) < std::min(fold_before, kFoldCos)) {
+          if (fold_before < kFoldCos || quads_fold(v) < kFoldCos) {
             set(u0, w0, p0, n0);
             continue;
           }
@@ -982,7 +983,7 @@ NodeSpec make_resample_spec() {
   const ResampleParams d;
   NodeSpec s;
   s.type = "resample";
-  s.version = 7;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8; 6: angle polygons, non-convex quad split; 7: snap_creases 10
+  s.version = 8;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8; 6: angle polygons, non-convex quad split; 7: snap_creases 10; 8: no snapping in folded quads
   s.doc = "Catmull-Clark multiresolution surface over M_H0: regions parameterized over their coarse polygons, "
           "finest level placed on the input, analysis into levels + detail vectors";
   s.inputs = {{"mesh", "TriMesh", "the input surface (its vertex colors and texture coordinates are carried to every level)"},
