@@ -382,7 +382,8 @@ double mean_edge_length(const FaceAdjacency& adj) {
 // inside the other region (every other face around the apex has that label) moves across:
 // the border then runs along its third edge. Never across a constraint edge, never at a mesh
 // boundary, sequential in face order (deterministic). Returns the number of moves.
-int smooth_borders(const Setup& c, std::vector<int>& labels, int passes) {
+int smooth_borders(const Setup& c, std::vector<int>& labels, int passes, double base_cos = 2.0,
+                   std::vector<std::pair<int, int>>* record = nullptr) {
   const FaceAdjacency& adj = c.adj;
   const int nf = adj.num_faces;
   std::vector<int> count(*std::max_element(labels.begin(), labels.end()) + 1, 0);
@@ -402,6 +403,10 @@ int smooth_borders(const Setup& c, std::vector<int>& labels, int passes) {
         else other = labels[g], ++n_other;
       }
       if (!ok || n_other < 2 || count[a] <= c.p.min_region_faces) continue;
+      // only teeth whose third edge is bent by more than acos(base_cos): the border moves onto it
+      if (k_same >= 0 && base_cos < 1.5 &&
+          OpenMesh::dot(c.geo.normal[f], c.geo.normal[adj.nbr[3 * std::size_t(f) + k_same]]) > base_cos)
+        continue;
       // the apex: the vertex opposite the edge to its own region (any vertex for an island)
       const int apex = k_same >= 0 ? adj.to[3 * std::size_t(f) + (k_same + 1) % 3] : adj.from[3 * std::size_t(f)];
       const auto vh = OMesh::VertexHandle(apex);
@@ -410,6 +415,7 @@ int smooth_borders(const Setup& c, std::vector<int>& labels, int passes) {
         if (fh.idx() != f && labels[fh.idx()] != other) ok = false;
       if (!ok) continue;
       labels[f] = other;
+      if (record) record->emplace_back(f, a);
       --count[a], ++count[other], ++moved;
     }
     moves += moved;
@@ -417,6 +423,12 @@ int smooth_borders(const Setup& c, std::vector<int>& labels, int passes) {
   }
   return moves;
 }
+
+// After the rounds: teeth whose third edge is bent by at least tooth_deg move across (the
+// border then runs on that crease), but no region that passed may fail: the moves next to a
+// region that fails after them (sharing a vertex with it) are undone, until none fails anew.
+// `st` is updated to the final labels. Returns the number of teeth moved.
+int smooth_teeth(const Setup& c, std::vector<int>& labels, int n, std::vector<RegionStatus>& st);
 
 void validate(const TriMesh& tm, const Partition& part, const CleanupParams& p) {
   const int nf = int(tm.mesh.n_faces());
@@ -432,6 +444,10 @@ void validate(const TriMesh& tm, const Partition& part, const CleanupParams& p) 
     throw InvalidInput("cleanup: normal_tol_deg, plane_tol_rel and boundary_c must be > 0");
   if (!(p.plane_tol_edges >= 0) || !(p.convex_tol_edges >= 0))
     throw InvalidInput("cleanup: plane_tol_edges and convex_tol_edges must be >= 0 (0 = the report's rule)");
+  if (!(p.tooth_deg >= 0 && p.tooth_deg <= 180))
+    throw InvalidInput("cleanup: tooth_deg must be in [0, 180] degrees (0 = off), got " + fmt(p.tooth_deg));
+  if (p.smooth_borders < 0)
+    throw InvalidInput("cleanup: smooth_borders must be >= 0 passes (0 = off), got " + std::to_string(p.smooth_borders));
   if (!(p.max_quad_area_ratio >= 0) || !std::isfinite(p.max_quad_area_ratio))
     throw InvalidInput("cleanup: max_quad_area_ratio must be a finite number >= 0 (0 = no size rule), got " +
                        fmt(p.max_quad_area_ratio));
@@ -460,6 +476,42 @@ std::vector<RegionStatus> check_all(const Setup& c, const std::vector<int>& labe
   if (kinds) *kinds = std::move(k);
   if (table_out) *table_out = table;
   return st;
+}
+
+int smooth_teeth(const Setup& c, std::vector<int>& labels, int n, std::vector<RegionStatus>& st) {
+  std::vector<std::pair<int, int>> moves;  // face, its label before
+  smooth_borders(c, labels, 5, std::cos(c.p.tooth_deg * M_PI / 180.0), &moves);
+  if (moves.empty()) return 0;
+  const auto& mesh = c.mesh;
+  for (int round = 0; round < 20; ++round) {
+    std::vector<RegionStatus> now = check_all(c, labels, n, nullptr, nullptr);
+    std::vector<char> bad(n, 0);
+    bool any = false;
+    for (int r = 0; r < n; ++r)
+      if (!now[r].ok() && (r >= int(st.size()) || st[r].ok())) bad[r] = 1, any = true;
+    if (!any || moves.empty()) {
+      st = std::move(now);
+      break;
+    }
+    std::vector<char> near_bad(mesh.n_vertices(), 0);
+    for (int f = 0; f < int(labels.size()); ++f)
+      if (bad[labels[f]])
+        for (auto vh : mesh.fv_range(OMesh::FaceHandle(f))) near_bad[vh.idx()] = 1;
+    std::vector<std::pair<int, int>> kept;
+    for (const auto& [f, old] : moves) {
+      bool touch = false;
+      for (auto vh : mesh.fv_range(OMesh::FaceHandle(f))) touch = touch || near_bad[vh.idx()];
+      if (touch) labels[f] = old;
+      else kept.emplace_back(f, old);
+    }
+    if (kept.size() == moves.size()) {  // the failures are not next to any move
+      st = std::move(now);
+      break;
+    }
+    moves = std::move(kept);
+    if (moves.empty()) st = check_all(c, labels, n, nullptr, nullptr);
+  }
+  return int(moves.size());
 }
 
 // Merge-back (a deviation from the report, docs/segmentation.md): two edge-adjacent regions
@@ -801,6 +853,7 @@ CleanupResult cleanup(const TriMesh& tm, const Partition& part, const Constraint
       res.merges = merge_back(c, labels, n, parent_face, 1000, p.merge_across_parents);
       if (res.merges) st = check_all(c, labels, n, nullptr, nullptr);
     }
+    if (p.tooth_deg > 0 && n > 1) res.teeth = smooth_teeth(c, labels, n, st);
     std::vector<int> parents(n, -1);
     std::vector<char> set(n, 0);
     for (int f = 0; f < nf; ++f)
@@ -821,6 +874,7 @@ Metrics CleanupResult::report() const {
   d["rounds"] = rounds;
   d["failing"] = failing;
   d["merges"] = merges;
+  d["teeth"] = teeth;
   nlohmann::json table = nlohmann::json::array(), fails = nlohmann::json::array();
   for (int r = 0; r < partition.num_regions; ++r) {
     const auto& g = partition.regions[r];

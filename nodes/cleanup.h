@@ -51,6 +51,7 @@ struct CleanupParams {
   int min_region_faces = 4;     // pieces of a split below this many faces join a sibling, [1, 1e6]
   double max_quad_area_ratio = 4;  // R4 area per M_H0 quad / its median over the input regions, 0 = off
   int smooth_borders = 0;       // passes moving "teeth" (a face with two border edges to one region) across, 0 = off
+  double tooth_deg = 10;        // after the rounds, teeth whose third edge is bent by >= this move across (0 = off), [0, 180]
   int threads = 0;              // 0 = all cores; does not change results
 };
 
@@ -69,6 +70,7 @@ struct CleanupResult {
   int rounds = 0;
   int failing = 0;
   int merges = 0;  //!< regions merged back after the splits
+  int teeth = 0;   //!< teeth moved across by tooth_deg
   Metrics report() const;  //!< region table with R1/R2/R3 status and the failures
 };
 

@@ -131,7 +131,7 @@ NodeSpec cleanup_spec() {
   const CleanupParams d;
   NodeSpec s;
   s.type = "cleanup";
-  s.version = 3;  // 2: enclosed two-corner regions judged on extract's polygon; 3: R4, convex_tol_edges 0.5
+  s.version = 4;  // 2: enclosed two-corner regions judged on extract's polygon; 3: R4, convex_tol_edges 0.5; 4: tooth_deg 10
   s.doc = "split regions until each is a height field (R1), a disk (R2) with a convex coarse polygon (R3)";
   s.inputs = {in("mesh", "TriMesh", "input mesh"), in("partition", "Partition", "P_S"),
               in("constraints", "Constraints", "clip boundaries", true)};
@@ -152,10 +152,14 @@ NodeSpec cleanup_spec() {
                               "R4: split a region whose area per M_H0 quad exceeds this x the input regions' median (0 = off)"),
               ParamSpec::integer("smooth_borders", d.smooth_borders, 0, 1000,
                                  "passes moving border teeth (a face with two border edges to one region around its apex) across (0 = off)"),
+              ParamSpec::real("tooth_deg", d.tooth_deg, 0, 180,
+                              "after the rounds, teeth whose third edge is bent by at least this many degrees move across, "
+                              "unless a region would fail (0 = off)"),
               ParamSpec::integer("threads", d.threads, 0, 1024, "0 = all cores").no_effect()};
   s.run = [](const NodeInputs& i, const ParamSet& ps, Context& ctx) {
     CleanupParams p;
     p.smooth_borders = int(ps.get_int("smooth_borders"));
+    p.tooth_deg = ps.get_real("tooth_deg");
     p.normal_tol_deg = ps.get_real("normal_tol_deg");
     p.plane_tol_rel = ps.get_real("plane_tol_rel");
     p.boundary_c = ps.get_real("boundary_c");

@@ -56,7 +56,8 @@ TEST(Cleanup, FlatQuadrantsPassUnchanged) {
 
 namespace {
 // faces with two edges on the border to one other region, around an apex inside that region
-int teeth(const TriMesh& m, const std::vector<int>& lab) {
+// (min_bend_deg > 0: only those whose third edge is bent by at least that much)
+int teeth(const TriMesh& m, const std::vector<int>& lab, double min_bend_deg = 0) {
   int n = 0;
   for (auto fh : m.mesh.faces()) {
     const int a = lab[fh.idx()];
@@ -70,6 +71,10 @@ int teeth(const TriMesh& m, const std::vector<int>& lab) {
       other = lab[g.idx()], ++borders;
     }
     if (borders != 2 || same != 1) continue;
+    if (min_bend_deg > 0) {
+      const Vec3 n0 = m.mesh.calc_face_normal(fh), n1 = m.mesh.calc_face_normal(m.mesh.opposite_face_handle(own));
+      if (OpenMesh::dot(n0, n1) > std::cos(min_bend_deg * M_PI / 180)) continue;
+    }
     const auto apex = m.mesh.to_vertex_handle(m.mesh.next_halfedge_handle(own));
     if (m.mesh.is_boundary(apex)) continue;
     bool inside = true;
@@ -122,6 +127,7 @@ TEST(Cleanup, SmoothBordersKeepsTheInvariantsOnAScan) {
   Partition pn = normal_cvt(m, smoothed_normals_for_test(m), nullptr);
   Partition ps = spatial_cvt(m, sample_regions(m, pn, nullptr), pn, nullptr);
   CleanupParams p0, p1, p2;
+  p0.tooth_deg = p1.tooth_deg = p2.tooth_deg = 0;  // the in-round smoothing alone
   p1.smooth_borders = p2.smooth_borders = 5;
   p1.threads = 1;
   p2.threads = 2;
@@ -133,6 +139,32 @@ TEST(Cleanup, SmoothBordersKeepsTheInvariantsOnAScan) {
   const int before = teeth(m, r0.partition.labels), after = teeth(m, r.partition.labels);
   std::printf("open bust: %d teeth without smoothing, %d with\n", before, after);
   EXPECT_LT(after, before / 4);
+}
+
+TEST(Cleanup, BentTeethMoveAcrossAndEveryRegionStillPasses) {
+  TriMesh m = load_mesh_for_test(data_path("demosthenes_lowres.obj"));
+  Partition pn = normal_cvt(m, smoothed_normals_for_test(m), nullptr);
+  Partition ps = spatial_cvt(m, sample_regions(m, pn, nullptr), pn, nullptr);
+  CleanupParams off, on1, on2;
+  off.tooth_deg = 0;
+  on1.threads = 1;
+  on2.threads = 2;
+  const CleanupResult r0 = cleanup(m, ps, nullptr, off), r = cleanup(m, ps, nullptr, on1);
+  EXPECT_EQ(r.partition.labels, cleanup(m, ps, nullptr, on2).partition.labels);
+  EXPECT_EQ(r0.teeth, 0);
+  EXPECT_GT(r.teeth, 0);
+  EXPECT_EQ(r.failing, 0) << rep_dump(r);
+  EXPECT_TRUE(check_labels(m, r.partition).empty());
+  EXPECT_TRUE(check_connected(m, r.partition, nullptr).empty());
+  // the same regions, fewer teeth; the test-side checkers agree that all pass
+  EXPECT_EQ(r.partition.num_regions, r0.partition.num_regions);
+  const int before = teeth(m, r0.partition.labels, 10), after = teeth(m, r.partition.labels, 10);
+  std::printf("open bust: %d teeth bent by >= 10 deg, %d after moving %d (all teeth: %d -> %d)\n", before, after,
+              r.teeth, teeth(m, r0.partition.labels), teeth(m, r.partition.labels));
+  EXPECT_LT(after, before / 2);
+  const RegionRules rr = rules_of(on1);
+  for (const auto& v : {check_R1(m, r.partition, rr), check_R2(m, r.partition), check_R3(m, r.partition, nullptr, rr)})
+    EXPECT_TRUE(v.empty()) << v.front();
 }
 
 TEST(Cleanup, AnnulusAndSinglePolygonRegionsAreSplit) {
@@ -253,6 +285,12 @@ TEST(Cleanup, RejectsBadParameters) {
   CleanupParams big;
   big.max_quad_area_ratio = -2;
   rejected(big, "max_quad_area_ratio");
+  CleanupParams tooth;
+  tooth.tooth_deg = 200;
+  rejected(tooth, "tooth_deg");
+  tooth.tooth_deg = 10;
+  tooth.smooth_borders = -1;
+  rejected(tooth, "smooth_borders");
   p.labels[0] = 5;
   EXPECT_THROW(cleanup(m, p, nullptr), InvalidInput);
 }
