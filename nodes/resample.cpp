@@ -105,10 +105,9 @@ void relax_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& charts
                      const std::vector<std::unique_ptr<ChartLocator>>& locators,
                      const std::vector<std::array<int, 4>>& faces, const std::vector<int>& face_chart,
                      const std::vector<std::array<Vec2, 4>>& corner_uv, const std::vector<int>& vchart,
-                     const std::vector<char>& on_border, int iterations, std::vector<Vec2>& vuv,
+                     const std::vector<char>& on_border, const VertexQuads& vq, int iterations, std::vector<Vec2>& vuv,
                      std::vector<SurfacePoint>& where, std::vector<Vec3>& pos) {
   const int nv = int(vuv.size()), nf = int(faces.size());
-  const VertexQuads vq(nv, faces);
   const auto& start = vq.start;
   const auto& inc = vq.inc;
   auto corner = [&](int f, int j) {
@@ -260,31 +259,67 @@ void balance_layout(const TriMesh& mesh, const std::vector<RegionChart>& charts,
 // vertices and fixed border vertices, so charts run in parallel and the result does not depend
 // on the thread count.
 constexpr double kFoldCos = 0.0;
+
+// Worst cosine between quad q's two triangles (as split_quad splits it) and the input normal at
+// their corners (nrm: the unit input normal at each finest vertex); below kFoldCos the quad is
+// folded. Shared by untangle and the crease snapping.
+double fold_score(const std::array<int, 4>& q, const std::vector<Vec3>& pos, const std::vector<Vec3>& nrm) {
+  double m = 1e300;
+  for (const auto& t : split_quad(q, pos)) {
+    const Vec3 n = OpenMesh::cross(pos[t[1]] - pos[t[0]], pos[t[2]] - pos[t[0]]);
+    const Vec3 r = nrm[t[0]] + nrm[t[1]] + nrm[t[2]];
+    const double l = n.norm() * r.norm();
+    m = std::min(m, l > 0 ? OpenMesh::dot(n, r) / l : 0.0);
+  }
+  return m;
+}
+
+// Chart positions of quad f's corners: a chart-border vertex's from the quad's own corner (it
+// has one per chart), a free vertex's from vuv.
+std::array<Vec2, 4> quad_chart_uv(const std::array<int, 4>& q, const std::array<Vec2, 4>& corner,
+                                  const std::vector<char>& on_border, const std::vector<Vec2>& vuv) {
+  std::array<Vec2, 4> u;
+  for (int j = 0; j < 4; ++j) u[j] = on_border[q[j]] ? corner[j] : vuv[q[j]];
+  return u;
+}
+
+// How far quad q's triangles leave the surface: the largest distance of a triangle's centroid or
+// edge midpoint to the surface point at the same chart position (quv: q's corners in the chart
+// of `loc`). `hint` carries the chart triangle of the last located sample between calls
+// (locate_hinted returns what locate would). Shared by untangle and the crease snapping.
+double chart_deviation(const TriMesh& mesh, const std::array<int, 4>& q, const std::array<Vec2, 4>& quv,
+                       const std::vector<Vec3>& pos, const ChartLocator& loc, int& hint) {
+  static constexpr double w[4][3] = {{1.0 / 3, 1.0 / 3, 1.0 / 3}, {0.5, 0.5, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5}};
+  double m = 0;
+  for (const auto& t : split_quad(q, pos)) {
+    Vec2 u[3] = {Vec2(0, 0), Vec2(0, 0), Vec2(0, 0)};  // every triangle corner is a corner of q
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 4; ++j)
+        if (q[j] == t[i]) u[i] = quv[j];
+    for (const auto& s : w) {
+      const Vec2 uu = u[0] * s[0] + u[1] * s[1] + u[2] * s[2];
+      const Vec3 c = pos[t[0]] * s[0] + pos[t[1]] * s[1] + pos[t[2]] * s[2];
+      const SurfacePoint sp = loc.locate_hinted(mesh, uu, hint);
+      hint = sp.tri;
+      m = std::max(m, (sp.position(mesh) - c).norm());
+    }
+  }
+  return m;
+}
 int untangle_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& charts,
                        const std::vector<std::unique_ptr<ChartLocator>>& locators,
                        const std::vector<std::array<int, 4>>& faces, const std::vector<int>& face_chart,
                        const std::vector<std::array<Vec2, 4>>& corner_uv, const std::vector<char>& on_border,
-                       int sweeps, double reach_factor, std::vector<Vec2>& vuv,
-                       std::vector<SurfacePoint>& where, std::vector<Vec3>& pos) {
+                       const VertexQuads& vq, const InputNormals& normal_at, int sweeps, double reach_factor,
+                       std::vector<Vec2>& vuv, std::vector<SurfacePoint>& where, std::vector<Vec3>& pos) {
   const int nv = int(vuv.size()), nf = int(faces.size());
-  const InputNormals normal_at(mesh);
   std::vector<Vec3> nrm(nv);
   for (int v = 0; v < nv; ++v) nrm[v] = normal_at(where[v]);
-  const VertexQuads vq(nv, faces);
   const auto& start = vq.start;
   const auto& inc = vq.inc;
   std::vector<std::vector<int>> quads_of(charts.size());
   for (int f = 0; f < nf; ++f) quads_of[face_chart[f]].push_back(f);
-  auto score = [&](int f) {  // worst cosine of the quad's two triangles (as split_quad splits it) with the input normal
-    double m = 1e300;
-    for (const auto& t : split_quad(faces[f], pos)) {
-      const Vec3 n = OpenMesh::cross(pos[t[1]] - pos[t[0]], pos[t[2]] - pos[t[0]]);
-      const Vec3 r = nrm[t[0]] + nrm[t[1]] + nrm[t[2]];
-      const double l = n.norm() * r.norm();
-      m = std::min(m, l > 0 ? OpenMesh::dot(n, r) / l : 0.0);
-    }
-    return m;
-  };
+  auto score = [&](int f) { return fold_score(faces[f], pos, nrm); };
   // each vertex stays within reach_factor x its shortest incident edge of its first position
   std::vector<Vec3> pos0 = pos;
   std::vector<double> reach(nv, 1e300);
@@ -295,29 +330,9 @@ int untangle_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& char
         reach[q[j]] = std::min(reach[q[j]], reach_factor * l),
         reach[q[(j + 1) % 4]] = std::min(reach[q[(j + 1) % 4]], reach_factor * l);
     }
-  // how far quad f's triangles leave the surface: distance of each triangle's centroid to the
-  // surface point at the centroid of its corners' chart positions
   auto deviation = [&](int f, const ChartLocator& loc) {
-    const auto& q = faces[f];
-    auto uv_of = [&](int v) {
-      for (int j = 0; j < 4; ++j)
-        if (q[j] == v) return on_border[v] ? corner_uv[f][j] : vuv[v];
-      return vuv[v];
-    };
-    double m = 0;
-    int hint = -1;  // the last sample's chart triangle: locate_hinted returns what locate would
-    static constexpr double w[4][3] = {{1.0 / 3, 1.0 / 3, 1.0 / 3}, {0.5, 0.5, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5}};
-    for (const auto& t : split_quad(q, pos)) {
-      const Vec2 u0 = uv_of(t[0]), u1 = uv_of(t[1]), u2 = uv_of(t[2]);
-      for (const auto& s : w) {
-        const Vec2 u = u0 * s[0] + u1 * s[1] + u2 * s[2];
-        const Vec3 c = pos[t[0]] * s[0] + pos[t[1]] * s[1] + pos[t[2]] * s[2];
-        const SurfacePoint sp = loc.locate_hinted(mesh, u, hint);
-        hint = sp.tri;
-        m = std::max(m, (sp.position(mesh) - c).norm());
-      }
-    }
-    return m;
+    int hint = -1;
+    return chart_deviation(mesh, faces[f], quad_chart_uv(faces[f], corner_uv[f], on_border, vuv), pos, loc, hint);
   };
   auto energy = [&](int f) {  // how far quad f is from fold-free
     const double s = kFoldCos - score(f);
@@ -399,9 +414,9 @@ int snap_to_creases(const TriMesh& mesh, const std::vector<RegionChart>& charts,
                     const std::vector<std::unique_ptr<ChartLocator>>& locators,
                     const std::vector<std::array<int, 4>>& faces, const std::vector<int>& face_chart,
                     const std::vector<std::array<Vec2, 4>>& corner_uv, const std::vector<char>& on_border,
-                    double min_deg, std::vector<Vec2>& vuv, std::vector<SurfacePoint>& where, std::vector<Vec3>& pos) {
+                    const VertexQuads& vq, const InputNormals& normal_at, double min_deg, std::vector<Vec2>& vuv,
+                    std::vector<SurfacePoint>& where, std::vector<Vec3>& pos) {
   const int nv = int(vuv.size());
-  const VertexQuads vq(nv, faces);
   const double min_cos = std::cos(min_deg * M_PI / 180.0);
   auto uv_at = [&](int f, int j, int moved, const Vec2& to) {
     const int v = faces[f][j];
@@ -431,46 +446,23 @@ int snap_to_creases(const TriMesh& mesh, const std::vector<RegionChart>& charts,
   }
   std::vector<std::vector<int>> quads_of(charts.size());
   for (int f = 0; f < int(faces.size()); ++f) quads_of[face_chart[f]].push_back(f);
-  const InputNormals normal_at(mesh);
   std::vector<Vec3> nrm(nv);
   tbb::parallel_for(tbb::blocked_range<int>(0, nv, 4096), [&](const auto& r) {
     for (int v = r.begin(); v < r.end(); ++v) nrm[v] = normal_at(where[v]);
   });
   std::vector<char> taken(nv, 0);  // each vertex belongs to one chart: disjoint writes
-  // worst cosine between a triangle of v's quads (as split_quad splits them) and the input normal
+  // worst fold score / largest deviation over the quads of v
   auto quads_fold = [&](int v) {
     double m = 1;
-    for (int k = vq.start[v]; k < vq.start[v + 1]; ++k)
-      for (const auto& t : split_quad(faces[vq.inc[k] / 4], pos)) {
-        const Vec3 n = OpenMesh::cross(pos[t[1]] - pos[t[0]], pos[t[2]] - pos[t[0]]);
-        const Vec3 r = nrm[t[0]] + nrm[t[1]] + nrm[t[2]];
-        const double l = n.norm() * r.norm();
-        m = std::min(m, l > 0 ? OpenMesh::dot(n, r) / l : 0.0);
-      }
+    for (int k = vq.start[v]; k < vq.start[v + 1]; ++k) m = std::min(m, fold_score(faces[vq.inc[k] / 4], pos, nrm));
     return m;
   };
-  // largest distance of v's quads' triangles (centroids, edge midpoints) from the surface point
-  // at the same chart position
-  auto quads_deviation = [&](int v, const ChartLocator* loc) {
+  auto quads_deviation = [&](int v, const ChartLocator& loc) {
     double m = 0;
-    int hint = -1;  // the last sample's chart triangle: locate_hinted returns what locate would
-    static constexpr double w[4][3] = {{1.0 / 3, 1.0 / 3, 1.0 / 3}, {0.5, 0.5, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5}};
+    int hint = -1;
     for (int k = vq.start[v]; k < vq.start[v + 1]; ++k) {
       const int f = vq.inc[k] / 4;
-      const auto& q = faces[f];
-      for (const auto& t : split_quad(q, pos)) {
-        Vec2 u[3];
-        for (int i = 0; i < 3; ++i)
-          for (int j = 0; j < 4; ++j)
-            if (q[j] == t[i]) u[i] = uv_at(f, j, -1, Vec2());
-        for (const auto& s : w) {
-          const Vec2 uu = u[0] * s[0] + u[1] * s[1] + u[2] * s[2];
-          const Vec3 c = pos[t[0]] * s[0] + pos[t[1]] * s[1] + pos[t[2]] * s[2];
-          const SurfacePoint sp = loc->locate_hinted(mesh, uu, hint);
-          hint = sp.tri;
-          m = std::max(m, (sp.position(mesh) - c).norm());
-        }
-      }
+      m = std::max(m, chart_deviation(mesh, faces[f], quad_chart_uv(faces[f], corner_uv[f], on_border, vuv), pos, loc, hint));
     }
     return m;
   };
@@ -572,9 +564,9 @@ int snap_to_creases(const TriMesh& mesh, const std::vector<RegionChart>& charts,
             continue;
           }
           set(u0, w0, p0, n0);
-          const double before = quads_deviation(v, locators[c].get());
+          const double before = quads_deviation(v, *locators[c]);
           set(x, w1, p1, n1);
-          if (quads_deviation(v, locators[c].get()) > before) {
+          if (quads_deviation(v, *locators[c]) > before) {
             set(u0, w0, p0, n0);
             continue;
           }
@@ -890,14 +882,20 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
       finest[v] = where[v].position(mesh);
     }
   });
-  if (p.relax > 0) relax_in_charts(mesh, charts, locators, finest_faces, face_chart, corner_uv, vchart, on_border,
-                                   p.relax, vuv, where, finest);
-  if (p.untangle > 0)
-    untangle_in_charts(mesh, charts, locators, finest_faces, face_chart, corner_uv, on_border, p.untangle, p.untangle_reach, vuv,
-                       where, finest);
-  if (p.snap_creases > 0)
-    snap_to_creases(mesh, charts, locators, finest_faces, face_chart, corner_uv, on_border, p.snap_creases, vuv, where,
-                    finest);
+  // the moves after placement: quads around each finest vertex, input normals, built once
+  if (p.relax > 0 || p.untangle > 0 || p.snap_creases > 0) {
+    const VertexQuads vq(nv, finest_faces);
+    const InputNormals normals(mesh);
+    if (p.relax > 0)
+      relax_in_charts(mesh, charts, locators, finest_faces, face_chart, corner_uv, vchart, on_border, vq, p.relax, vuv,
+                      where, finest);
+    if (p.untangle > 0)
+      untangle_in_charts(mesh, charts, locators, finest_faces, face_chart, corner_uv, on_border, vq, normals, p.untangle,
+                         p.untangle_reach, vuv, where, finest);
+    if (p.snap_creases > 0)
+      snap_to_creases(mesh, charts, locators, finest_faces, face_chart, corner_uv, on_border, vq, normals, p.snap_creases,
+                      vuv, where, finest);
+  }
   const bool colors = !mesh.vertex_colors.empty();
   std::vector<Vec3> finest_colors(colors ? nv : 0);
   if (colors)
