@@ -483,13 +483,14 @@ int smooth_teeth(const Setup& c, std::vector<int>& labels, int n, std::vector<Re
   smooth_borders(c, labels, 5, std::cos(c.p.tooth_deg * M_PI / 180.0), &moves);
   if (moves.empty()) return 0;
   const auto& mesh = c.mesh;
-  for (int round = 0; round < 20; ++round) {
+  // every round either ends or undoes at least one move, so this ends, with `st` for the final labels
+  for (;;) {
     std::vector<RegionStatus> now = check_all(c, labels, n, nullptr, nullptr);
     std::vector<char> bad(n, 0);
     bool any = false;
     for (int r = 0; r < n; ++r)
-      if (!now[r].ok() && (r >= int(st.size()) || st[r].ok())) bad[r] = 1, any = true;
-    if (!any || moves.empty()) {
+      if (!now[r].ok() && st[r].ok()) bad[r] = 1, any = true;
+    if (!any) {
       st = std::move(now);
       break;
     }
@@ -509,7 +510,6 @@ int smooth_teeth(const Setup& c, std::vector<int>& labels, int n, std::vector<Re
       break;
     }
     moves = std::move(kept);
-    if (moves.empty()) st = check_all(c, labels, n, nullptr, nullptr);
   }
   return int(moves.size());
 }
