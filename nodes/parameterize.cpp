@@ -231,6 +231,11 @@ std::vector<Vec2> chart_polygon(const PolyMesh& c, int cf, ChartPolygon mode) {
     len[i] = std::isfinite(l) ? l : 0.0;
     total += len[i];
   }
+  // the angle polygon needs only the lengths; the perimeter shares below are for its fallback
+  if (mode == ChartPolygon::Angles && total > 0) {
+    if (auto a = angle_polygon(c, cf, len)) return *a;
+    mode = ChartPolygon::Ellipse;  // fallback
+  }
   // shares proportional to length, clamped to [lo, hi]: clamped sides are fixed and the rest
   // of the circle is shared by the others in proportion to their lengths, until none moves
   const double lo = 0.25 / k, hi = 0.4;
@@ -254,10 +259,6 @@ std::vector<Vec2> chart_polygon(const PolyMesh& c, int cf, ChartPolygon mode) {
           if (!fixed[i] && share[i] < lo) share[i] = lo, fixed[i] = 1, changed = true;
       if (!changed) break;
     }
-  }
-  if (mode == ChartPolygon::Angles && total > 0) {
-    if (auto a = angle_polygon(c, cf, len)) return *a;
-    mode = ChartPolygon::Ellipse;  // fallback
   }
   std::vector<Vec2> out(k);
   if (mode == ChartPolygon::Ellipse) {
