@@ -92,13 +92,17 @@ TEST(Resample, CubeSphereL4) {
 
 // the optional in-chart relaxation moves interior finest vertices along the input (they stay on
 // it), never the chart borders, and gives bit-identical results on 1 and 2 threads
-// L = 3 without an option, and with `option` = value at 1 and 2 threads
+// `base` (default: L = 3) without an option, and with `option` = value at 1 and 2 threads
 struct OptionRuns {
   ResampleResult plain, one, two;
 };
-OptionRuns with_option(const testing::Domain& d, int ResampleParams::*option, int value) {
+ResampleParams levels3() {
   ResampleParams p;
   p.levels = 3;
+  return p;
+}
+template <class T>
+OptionRuns with_option(const testing::Domain& d, T ResampleParams::*option, T value, ResampleParams p = levels3()) {
   OptionRuns r{testing::resample_domain(d, p), {}, {}};
   p.*option = value;
   p.threads = 1;
@@ -457,12 +461,7 @@ TEST(Resample, SnapCreasesPutsFinestVerticesOnBentInputEdges) {
   ResampleParams p;
   p.levels = 4;
   p.snap_creases = 0;
-  const auto r0 = testing::resample_domain(d, p);
-  p.snap_creases = 10;
-  p.threads = 1;
-  const auto r1 = testing::resample_domain(d, p);
-  p.threads = 2;
-  const auto r2 = testing::resample_domain(d, p);
+  const auto [r0, r1, r2] = with_option(d, &ResampleParams::snap_creases, 10.0, p);
   const auto& f0 = r0.surface.levels.back();
   const auto& f1 = r1.surface.levels.back();
   ASSERT_EQ(f1.points.size(), r2.surface.levels.back().points.size());
@@ -496,15 +495,10 @@ TEST(Resample, UntangleRemovesFoldsOnTheSmallBunny) {
   p.levels = 4;
   p.untangle = 0;
   p.snap_creases = 0;  // untangling alone (SnapCreases... checks the snapping after it)
-  const auto r0 = testing::resample_domain(d, p);
-  p.untangle = ResampleParams{}.untangle;
-  p.threads = 1;
-  const auto r1 = testing::resample_domain(d, p);
-  p.threads = 2;
-  const auto r2 = testing::resample_domain(d, p);
+  const auto [r0, r1, r2] = with_option(d, &ResampleParams::untangle, ResampleParams{}.untangle, p);
   const int f0 = fold_edges(r0.finest), f1 = fold_edges(r1.finest);
   std::printf("bunny_small L=4: fold edges %d without untangling, %d with %d sweeps (input: %d)\n", f0, f1,
-              p.untangle, fold_edges(mesh));
+              ResampleParams{}.untangle, fold_edges(mesh));
   EXPECT_EQ(fold_edges(mesh), 0);
   EXPECT_GT(f0, 0);
   EXPECT_LE(f1, f0 / 2);
