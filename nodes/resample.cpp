@@ -1,6 +1,7 @@
 #include "nodes/resample.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -12,6 +13,7 @@
 
 #include "framework/errors.h"
 #include "framework/node.h"
+#include "nodes/hausdorff.h"
 #include "nodes/mesh_measures.h"
 
 namespace patina {
@@ -91,6 +93,52 @@ bool inside_chart(const RegionChart& ch, const Vec2& u) {
   const int k = ch.sides;
   for (int i = 0; i < k; ++i)
     if (cross2(ch.corners[(i + 1) % k] - ch.corners[i], u - ch.corners[i]) <= 1e-9) return false;
+  return true;
+}
+
+// true when chart segment a-b lies on one side of the chart polygon (by 1e-9)
+bool on_one_side(const RegionChart& ch, const Vec2& a, const Vec2& b) {
+  for (int i = 0; i < ch.sides; ++i) {
+    const Vec2 c = ch.corners[i], d = ch.corners[(i + 1) % ch.sides];
+    const Vec2 cd = d - c;
+    const double l = cd.norm();
+    if (!(l > 0)) continue;
+    if (std::abs(cross2(cd, a - c)) <= 1e-9 * l && std::abs(cross2(cd, b - c)) <= 1e-9 * l) return true;
+  }
+  return false;
+}
+
+// The point of chart segment a-b halfway along its image on the input surface, by arc length
+// of the image sampled at `steps` + 1 points (docs/resample.md, "Surface midpoints").
+Vec2 surface_midpoint(const TriMesh& mesh, const ChartLocator& loc, const Vec2& a, const Vec2& b, int steps) {
+  std::vector<double> len(steps + 1, 0.0);
+  Vec3 prev = loc.locate(mesh, a).position(mesh);
+  int hint = -1;
+  for (int i = 1; i <= steps; ++i) {
+    const Vec2 u = a + (b - a) * (double(i) / steps);
+    const SurfacePoint sp = hint >= 0 ? loc.locate_hinted(mesh, u, hint) : loc.locate(mesh, u);
+    hint = sp.tri;
+    const Vec3 q = sp.position(mesh);
+    len[i] = len[i - 1] + (q - prev).norm();
+    prev = q;
+  }
+  const double half = 0.5 * len[steps];
+  if (!(half > 0)) return (a + b) * 0.5;
+  int i = 1;
+  while (i < steps && len[i] < half) ++i;
+  const double seg = len[i] - len[i - 1];
+  const double t = (double(i - 1) + (seg > 0 ? (half - len[i - 1]) / seg : 0.5)) / steps;
+  return a + (b - a) * t;
+}
+
+// where chart segments a-c and b-d cross; false when they do not (strictly inside both)
+bool segments_cross(const Vec2& a, const Vec2& c, const Vec2& b, const Vec2& d, Vec2& x) {
+  const Vec2 r = c - a, s = d - b;
+  const double den = cross2(r, s);
+  if (!(std::abs(den) > 0)) return false;
+  const double t = cross2(b - a, s) / den, w = cross2(b - a, r) / den;
+  if (!(t > 0 && t < 1 && w > 0 && w < 1)) return false;
+  x = a + r * t;
   return true;
 }
 
@@ -306,6 +354,30 @@ double chart_deviation(const TriMesh& mesh, const std::array<int, 4>& q, const s
   }
   return m;
 }
+// How far quad q's triangles leave the input: the largest distance to the input surface of a
+// triangle's centroid or edge midpoint (exact closest-point distances). Shared by untangle and
+// the crease snapping.
+// `hint`: an input triangle near the quad (-1: none); the result does not depend on it.
+double surface_deviation(const std::array<int, 4>& q, const std::vector<Vec3>& pos, const ClosestPointIndex& cpi,
+                         int hint, double bound) {
+  const auto tris = split_quad(q, pos);
+  // the centroids of both triangles, the midpoints of the quad's sides and of its diagonal
+  std::array<Vec3, 7> at;
+  for (int t = 0; t < 2; ++t) at[t] = (pos[tris[t][0]] + pos[tris[t][1]] + pos[tris[t][2]]) / 3.0;
+  for (int j = 0; j < 4; ++j) at[2 + j] = (pos[q[j]] + pos[q[(j + 1) % 4]]) * 0.5;
+  const auto& t1 = tris[1];
+  const int d = tris[0][std::find(t1.begin(), t1.end(), tris[0][0]) != t1.end() ? 0 : 1];  // shares the diagonal with
+  at[6] = (pos[d] + pos[tris[0][2]]) * 0.5;                                                   // tris[0][2]
+  double m = 0;
+  for (const Vec3& x : at) {
+    int closest = -1;
+    m = std::max(m, cpi.distance_hinted(x, hint, &closest));
+    if (m > bound) break;
+    hint = closest;
+  }
+  return m;
+}
+
 int untangle_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& charts,
                        const std::vector<std::unique_ptr<ChartLocator>>& locators,
                        const std::vector<std::array<int, 4>>& faces, const std::vector<int>& face_chart,
@@ -414,8 +486,8 @@ int snap_to_creases(const TriMesh& mesh, const std::vector<RegionChart>& charts,
                     const std::vector<std::unique_ptr<ChartLocator>>& locators,
                     const std::vector<std::array<int, 4>>& faces, const std::vector<int>& face_chart,
                     const std::vector<std::array<Vec2, 4>>& corner_uv, const std::vector<char>& on_border,
-                    const VertexQuads& vq, const InputNormals& normal_at, double min_deg, std::vector<Vec2>& vuv,
-                    std::vector<SurfacePoint>& where, std::vector<Vec3>& pos) {
+                    const VertexQuads& vq, const InputNormals& normal_at, const ClosestPointIndex& cpi, double min_deg,
+                    std::vector<Vec2>& vuv, std::vector<SurfacePoint>& where, std::vector<Vec3>& pos) {
   const int nv = int(vuv.size());
   const double min_cos = std::cos(min_deg * M_PI / 180.0);
   auto uv_at = [&](int f, int j, int moved, const Vec2& to) {
@@ -457,18 +529,25 @@ int snap_to_creases(const TriMesh& mesh, const std::vector<RegionChart>& charts,
     for (int k = vq.start[v]; k < vq.start[v + 1]; ++k) m = std::min(m, fold_score(faces[vq.inc[k] / 4], pos, nrm));
     return m;
   };
-  auto quads_deviation = [&](int v, const ChartLocator& loc) {
+  // each quad's surface deviation, computed when first needed and kept while its corners stay
+  // (a free vertex's quads all lie in its chart: disjoint writes)
+  std::vector<double> qdev(faces.size(), -1.0);
+  auto quads_deviation = [&](int v, const RegionChart& ch, bool cached, double* out, double bound) {
     double m = 0;
-    int hint = -1;
-    for (int k = vq.start[v]; k < vq.start[v + 1]; ++k) {
+    const int hint = where[v].tri >= 0 ? ch.faces[where[v].tri] : -1;
+    for (int k = vq.start[v], i = 0; k < vq.start[v + 1] && m <= bound; ++k, ++i) {
       const int f = vq.inc[k] / 4;
-      m = std::max(m, chart_deviation(mesh, faces[f], quad_chart_uv(faces[f], corner_uv[f], on_border, vuv), pos, loc, hint));
+      const double d = cached && qdev[f] >= 0 ? qdev[f] : surface_deviation(faces[f], pos, cpi, hint, bound);
+      if (cached) qdev[f] = d;
+      if (out) out[i] = d;
+      m = std::max(m, d);
     }
     return m;
   };
   std::vector<int> moved(charts.size(), 0);
   tbb::parallel_for(std::size_t(0), charts.size(), [&](std::size_t c) {
     const RegionChart& ch = charts[c];
+    std::vector<double> after;
     // the chart's bent interior edges, most bent first
     std::vector<std::pair<EdgeKey, int>> half;  // chart edge, triangle
     half.reserve(3 * ch.tris.size());
@@ -553,7 +632,7 @@ int snap_to_creases(const TriMesh& mesh, const std::vector<RegionChart>& charts,
           const Vec2 u0 = vuv[v];
           const SurfacePoint w0 = where[v];
           const Vec3 p0 = pos[v], n0 = nrm[v];
-          const SurfacePoint w1 = locators[c]->locate(mesh, x);
+          const SurfacePoint w1 = locators[c]->locate_hinted(mesh, x, where[v].tri);
           const Vec3 p1 = w1.position(mesh), n1 = normal_at(w1);
           auto set = [&](const Vec2& u, const SurfacePoint& w, const Vec3& p, const Vec3& n) {
             vuv[v] = u, where[v] = w, pos[v] = p, nrm[v] = n;
@@ -564,12 +643,14 @@ int snap_to_creases(const TriMesh& mesh, const std::vector<RegionChart>& charts,
             continue;
           }
           set(u0, w0, p0, n0);
-          const double before = quads_deviation(v, *locators[c]);
+          const double before = quads_deviation(v, ch, true, nullptr, 1e300);
           set(x, w1, p1, n1);
-          if (quads_deviation(v, *locators[c]) > before) {
+          after.resize(vq.start[v + 1] - vq.start[v]);
+          if (quads_deviation(v, ch, false, after.data(), before) > before) {
             set(u0, w0, p0, n0);
             continue;
           }
+          for (int k = vq.start[v], i = 0; k < vq.start[v + 1]; ++k, ++i) qdev[vq.inc[k] / 4] = after[i];
           taken[v] = 1;
           ++moved[c];
           break;
@@ -822,18 +903,45 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
     const auto child_faces = h.quads(l + 1);
     std::vector<std::array<Vec2, 4>> next(child_faces.size());
     std::vector<int> next_chart(child_faces.size());
+    // surface midpoints of the chart-interior edges, computed once per edge from its first face
+    std::vector<Vec2> emid;
+    std::vector<char> ehas;
+    if (p.midpoints > 0) {
+      const int ne = int(h.edges(l).size());
+      std::vector<std::array<int, 2>> first(ne, {-1, -1});
+      for (int f = 0; f < int(fe.size()); ++f)
+        for (int s = 0; s < 4; ++s)
+          if (first[fe[f][s]][0] < 0) first[fe[f][s]] = {f, s};
+      emid.resize(ne);
+      ehas.assign(ne, 0);
+      tbb::parallel_for(tbb::blocked_range<int>(0, ne, 256), [&](const auto& range) {
+        for (int e = range.begin(); e < range.end(); ++e) {
+          const auto [f, s] = first[e];
+          if (f < 0) continue;
+          const int c = face_chart[f];
+          const Vec2 a = corner_uv[f][s], b = corner_uv[f][(s + 1) % 4];
+          if (on_one_side(charts[c], a, b)) continue;
+          emid[e] = surface_midpoint(mesh, *locators[c], a, b, p.midpoints);
+          ehas[e] = 1;
+        }
+      });
+    }
     for (std::size_t f = 0; f < fv.size(); ++f) {
       const auto& c = corner_uv[f];
+      std::array<Vec2, 4> ep;
+      for (int s = 0; s < 4; ++s) ep[s] = ehas.empty() || !ehas[fe[f][s]] ? (c[s] + c[(s + 1) % 4]) * 0.5 : emid[fe[f][s]];
+      Vec2 fp = (c[0] + c[1] + c[2] + c[3]) * 0.25;
+      if (!ehas.empty() && !segments_cross(ep[0], ep[2], ep[1], ep[3], fp)) fp = (c[0] + c[1] + c[2] + c[3]) * 0.25;
       for (int g : children[f]) {
         next_chart[g] = face_chart[f];
         for (int j = 0; j < 4; ++j) {
           const auto [kind, idx] = parents[child_faces[g][j]];
           Vec2 u(0, 0);
           if (kind == ParentKind::Face) {
-            u = (c[0] + c[1] + c[2] + c[3]) * 0.25;
+            u = fp;
           } else if (kind == ParentKind::Edge) {
             const int s = int(std::find(fe[f].begin(), fe[f].end(), idx) - fe[f].begin());
-            u = (c[s % 4] + c[(s + 1) % 4]) * 0.5;
+            u = ep[s % 4];
           } else {
             const int s = int(std::find(fv[f].begin(), fv[f].end(), idx) - fv[f].begin());
             u = c[s % 4];
@@ -892,9 +1000,12 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
     if (p.untangle > 0)
       untangle_in_charts(mesh, charts, locators, finest_faces, face_chart, corner_uv, on_border, vq, normals, p.untangle,
                          p.untangle_reach, vuv, where, finest);
-    if (p.snap_creases > 0)
-      snap_to_creases(mesh, charts, locators, finest_faces, face_chart, corner_uv, on_border, vq, normals, p.snap_creases,
-                      vuv, where, finest);
+    if (p.snap_creases > 0) {
+      const TriangleSoup soup = soup_from_mesh(mesh.mesh);
+      const ClosestPointIndex cpi(soup);
+      snap_to_creases(mesh, charts, locators, finest_faces, face_chart, corner_uv, on_border, vq, normals, cpi,
+                      p.snap_creases, vuv, where, finest);
+    }
   }
   const bool colors = !mesh.vertex_colors.empty();
   std::vector<Vec3> finest_colors(colors ? nv : 0);
@@ -981,7 +1092,7 @@ NodeSpec make_resample_spec() {
   const ResampleParams d;
   NodeSpec s;
   s.type = "resample";
-  s.version = 8;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8; 6: angle polygons, non-convex quad split; 7: snap_creases 10; 8: no snapping in folded quads
+  s.version = 9;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8; 6: angle polygons, non-convex quad split; 7: snap_creases 10; 8: no snapping in folded quads; 9: arc-length midpoints, snapping guarded by surface distance, snap_creases 5
   s.doc = "Catmull-Clark multiresolution surface over M_H0: regions parameterized over their coarse polygons, "
           "finest level placed on the input, analysis into levels + detail vectors";
   s.inputs = {{"mesh", "TriMesh", "the input surface (its vertex colors and texture coordinates are carried to every level)"},
@@ -1006,6 +1117,9 @@ NodeSpec make_resample_spec() {
               ParamSpec::real("snap_creases", d.snap_creases, 0.0, 90.0,
                               "input edges bent by at least this many degrees pull the nearer endpoint of each finest edge "
                               "crossing them onto the crossing (0 = off)"),
+              ParamSpec::integer("midpoints", d.midpoints, 0, 64,
+                                 "each level's chart-interior edges split at half their arc length on the input, measured at this "
+                                 "many samples (0 = at their chart midpoints: the bilinear grid)"),
               ParamSpec::integer("relax", d.relax, 0, 1000,
                                  "Gauss-Seidel sweeps relaxing the finest vertices inside their charts (0 = none)"),
               ParamSpec::integer("untangle", d.untangle, 0, 1000,
@@ -1025,6 +1139,7 @@ NodeSpec make_resample_spec() {
     p.untangle = int(ps.get_int("untangle"));
     p.untangle_reach = ps.get_real("untangle_reach");
     p.stretch = int(ps.get_int("stretch"));
+    p.midpoints = int(ps.get_int("midpoints"));
     const std::string poly = ps.get_string("polygon");
     p.polygon = poly == "regular"   ? ChartPolygon::Regular
                 : poly == "ellipse" ? ChartPolygon::Ellipse

@@ -28,6 +28,7 @@ struct ResampleParams {
   int stretch = 3;  // stretch-minimizing reweighting rounds of each chart (ParameterizeParams), [0, 100]
   int untangle = 20;  // sweeps untangling folded finest quads (docs/resample.md), [0, 1000]
   double untangle_reach = 0.5;  // bound of an untangled vertex's move, x its shortest incident edge (0 = none)
+  int midpoints = 8;  // samples along each chart-interior edge placing its child at half its surface arc length (0 = chart midpoints), [0, 64]
   int relax = 0;   // Gauss-Seidel sweeps relaxing the finest vertices in their charts, [0, 1000]
   int balance = 0;  // Gauss-Seidel sweeps evening out the M_H0 quads' surface areas in their charts, [0, 1000]
   double snap_creases = 10;  // input edges bent by at least this many degrees pull a finest vertex onto each crossing (0 = off), [0, 90]

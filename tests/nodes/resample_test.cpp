@@ -217,6 +217,7 @@ TEST(Resample, ArcLengthChartPolygonBeatsTheRegularOneOnUnevenSides) {
     p.levels = 4;
     p.polygon = m == 1 ? ChartPolygon::ArcLength : ChartPolygon::Regular;
     p.stretch = m == 2 ? 3 : 0;  // the plain mean-value map, then the stretch-minimizing one
+    p.midpoints = 0;             // the bilinear grid of the chart: what the polygon alone does
     auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
     const auto& fin = r.surface.levels.back();
     const auto hd = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
@@ -234,7 +235,10 @@ TEST(Resample, ArcLengthChartPolygonBeatsTheRegularOneOnUnevenSides) {
 // round, so the mean-value map squeezes the strip's middle and the finest vertices (even in the
 // chart) crowd near the ends; the chart polygon on an ellipse of the region's own aspect
 // (ChartPolygon::Ellipse, the default) keeps them even (fandisk's fillet strips).
-TEST(Resample, EllipseChartPolygonFollowsALongStrip) {
+namespace {
+// A 20 x 1 strip bent along its length (z = 0.6 sin(0.9 x)) as one region with 20 corners
+// evenly along its boundary.
+testing::Domain bent_strip() {
   const int nx = 160, ny = 8;
   std::vector<Vec3> pts;
   std::vector<std::array<int, 3>> tris;
@@ -251,7 +255,30 @@ TEST(Resample, EllipseChartPolygonFollowsALongStrip) {
     }
   std::vector<double> fractions;  // 20 corners evenly along the boundary (sides of 2.1)
   for (int k = 0; k < 20; ++k) fractions.push_back(k / 20.0);
-  auto d = testing::single_region(testing::trimesh_from(pts, tris), fractions);
+  return testing::single_region(testing::trimesh_from(pts, tris), fractions);
+}
+
+// Hausdorff max (over the bbox diagonal, 2 x 10^5 samples) between the strip and the finest
+// level resampled with L = 4, no stretch rounds, and this polygon and midpoint count; the
+// finest vertices must lie on the input.
+double strip_error(const testing::Domain& d, ChartPolygon polygon, int midpoints) {
+  ResampleParams p;
+  p.levels = 4;
+  p.stretch = 0;
+  p.polygon = polygon;
+  p.midpoints = midpoints;
+  auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+  EXPECT_LT(testing::one_sided_distance(r.finest, d.mesh, false), 1e-9 * diag(d.mesh));
+  const auto& fin = r.surface.levels.back();
+  HausdorffParams hp;
+  hp.samples = 200000;
+  const auto hd = hausdorff(soup_from_mesh(d.mesh.mesh), soup_from_quads(fin.points, fin.faces), hp);
+  return hd.max / hd.diag_a;
+}
+}  // namespace
+
+TEST(Resample, EllipseChartPolygonFollowsALongStrip) {
+  auto d = bent_strip();
   const auto ellipse = chart_polygon(d.coarse, 0, ChartPolygon::Ellipse);
   ASSERT_EQ(ellipse.size(), 20u);
   // convex, counter-clockwise, and elongated
@@ -262,23 +289,26 @@ TEST(Resample, EllipseChartPolygonFollowsALongStrip) {
     lo.minimize(a), hi.maximize(a);
   }
   EXPECT_GT((hi[0] - lo[0]) / (hi[1] - lo[1]), 5.0);
-  const TriangleSoup a = soup_from_mesh(d.mesh.mesh);
-  HausdorffParams hp;
-  hp.samples = 200000;
-  double err[2];
-  for (int m = 0; m < 2; ++m) {
-    ResampleParams p;
-    p.levels = 4;
-    p.stretch = 0;
-    p.polygon = m == 0 ? ChartPolygon::ArcLength : ChartPolygon::Ellipse;
-    auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
-    const auto& fin = r.surface.levels.back();
-    const auto hd = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
-    err[m] = hd.max / hd.diag_a;
-  }
+  // the bilinear grid of the chart (midpoints 0): what the polygon alone does
+  const double err[2] = {strip_error(d, ChartPolygon::ArcLength, 0), strip_error(d, ChartPolygon::Ellipse, 0)};
   std::printf("20 x 1 strip L=4: Hausdorff max %.4f %% (circle) -> %.4f %% (ellipse) of the bbox diagonal\n",
               100 * err[0], 100 * err[1]);
   EXPECT_LT(err[1], 0.5 * err[0]);
+}
+
+// Surface midpoints (`midpoints`, docs/resample.md): each level's chart-interior edges split at
+// half their arc length on the input instead of at their chart midpoint. On the strip above
+// with the unit-circle polygon, whose chart squeezes the strip's middle, they undo most of the
+// distortion: the error falls to less than a third, and to within 15 % of the ellipse
+// polygon's with midpoints; the finest vertices stay on the input.
+TEST(Resample, SurfaceMidpointsUndoADistortedChart) {
+  auto d = bent_strip();
+  const double err[3] = {strip_error(d, ChartPolygon::ArcLength, 0), strip_error(d, ChartPolygon::ArcLength, 8),
+                         strip_error(d, ChartPolygon::Ellipse, 8)};
+  std::printf("20 x 1 strip L=4, circle polygon: Hausdorff max %.4f %% (chart midpoints) -> %.4f %% (surface midpoints);"
+              " ellipse with surface midpoints %.4f %%\n", 100 * err[0], 100 * err[1], 100 * err[2]);
+  EXPECT_LT(err[1], 0.33 * err[0]);
+  EXPECT_LT(err[1], 1.15 * err[2]);
 }
 
 // Texture coordinates of the input ride along to every level: with UVs that are a linear
