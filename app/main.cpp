@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <set>
 
 #include "app/cli.h"
 #include "framework/allocator.h"
@@ -239,6 +240,27 @@ int main(int argc, char** argv) {
       }
       eo.throw_on_failure = false;
       eo.metrics_only_for_reports = true;  // the report needs Metrics; outputs are loaded below
+      // What writing the declared outputs reads: their nodes and those nodes' inputs.
+      auto output_nodes = [&](const std::vector<OutputDecl>& outs) {
+        std::vector<std::string> t;
+        for (const auto& o : outs) {
+          t.push_back(o.source.node);
+          for (const auto& [p, w] : g.node(o.source.node)->in)
+            if (!w.from_input) t.push_back(w.node);
+        }
+        return t;
+      };
+      if (run_o.no_cache && !g.outputs.empty()) {
+        // Without a cache nothing computed here could be loaded again: keep the outputs'
+        // values from this run (the sinks as targets keep every node in the run).
+        std::set<std::string> used;
+        for (const auto& n : g.nodes)
+          for (const auto& [p, w] : n.in)
+            if (!w.from_input) used.insert(w.node);
+        eo.targets = output_nodes(g.outputs);
+        for (const auto& n : g.nodes)
+          if (!used.count(n.id)) eo.targets.push_back(n.id);
+      }
       Executor ex(registry, c);
       // Values of declared outputs are needed; everything else only as far as needed.
       RunReport rep = ex.run(g, eo);
@@ -281,19 +303,14 @@ int main(int argc, char** argv) {
           todo_graph.outputs.push_back(o);
           manifest[o.file] = stamp;
         }
-        // A hit whose value was not loaded: load what the outputs need.
-        std::vector<std::string> targets;
-        for (const auto& o : todo_graph.outputs) {
-          targets.push_back(o.source.node);
-          for (const auto& [p, w] : g.node(o.source.node)->in)
-            if (!w.from_input) targets.push_back(w.node);
-        }
+        // A hit whose value was not loaded: load what the outputs need (without a cache, the
+        // first run kept them).
         auto eo2 = eo;
-        eo2.targets = targets;
+        eo2.targets = output_nodes(todo_graph.outputs);
         eo2.progress = false;
         eo2.summary = false;
         if (!todo_graph.outputs.empty()) {
-          RunReport vals = ex.run(g, eo2);
+          RunReport vals = run_o.no_cache ? std::move(rep) : ex.run(g, eo2);
           fs::remove(manifest_file);  // stale while files are rewritten
           write_outputs(out, todo_graph, vals, registry);
           std::ofstream(manifest_file) << manifest.dump(2) << "\n";
