@@ -39,6 +39,21 @@ void close_out(std::ofstream& f, const std::string& path) {
 
 }  // namespace
 
+void QuadVertexLocation::add(int c, double w) {
+  for (int k = 0; k < kLocationCorners; ++k)
+    if (corner[k] == c) {
+      weight[k] += w;
+      return;
+    }
+  for (int k = 0; k < kLocationCorners; ++k)
+    if (corner[k] < 0) {
+      corner[k] = c;
+      weight[k] = w;
+      return;
+    }
+  throw InvalidInput("QuadVertexLocation: more than " + std::to_string(kLocationCorners) + " corners");
+}
+
 void write_polymesh(const PolyMesh& m, BinaryWriter& w) {
   w.vec(m.points);
   w.vec(m.point_input_vertex);

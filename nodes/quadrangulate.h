@@ -3,7 +3,11 @@
 //! first paragraph; section 4 on shape numbers). Each coarse face with 2k sides is split into
 //! k-1 quads, one with 2k+1 sides into k-1 quads and a triangle, without Steiner points,
 //! greedily: of the quads made of four consecutive corners of the remaining polygon, the one
-//! of lowest shape number is cut off, and so on. One Catmull-Clark step (OpenSubdiv Far,
+//! of lowest shape number is cut off, and so on. A face with at least `fan_sides` corners
+//! becomes instead a fan of quads (centre, 2i, 2i+1, 2i+2) around one new vertex at the mean of
+//! its corners when that makes shorter edges (sum over the parts of area x the square of the
+//! part's longest edge or diagonal); a greedy split of a round many-sided face is a ladder of
+//! long thin quads. One Catmull-Clark step (OpenSubdiv Far,
 //! boundary VTX_BOUNDARY_EDGE_ONLY, sharp coarse edges as infinitely sharp creases) then
 //! gives the all-quad M_H0, with per-quad shape numbers, per-vertex valences, the coarse face
 //! of each quad and the location of each vertex on M_B (for resampling; docs/domain.md).
@@ -19,6 +23,7 @@ namespace patina {
 
 struct QuadrangulateParams {
   bool creases = true;   // sharp (constraint) coarse edges become infinitely sharp creases
+  int fan_sides = 6;     // faces with at least this many corners may become a fan around a centre vertex (0 = never), [0, 1000]
   int max_valence = 9;   // a cut that would raise a vertex above this valence is taken only when no other is left, [3, 1000]
 };
 

@@ -690,6 +690,14 @@ std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const
       if (e >= 0 && e < int(c.edges.size())) coarse_edge_faces[e].push_back(cf);
   std::vector<std::vector<int>> patch(c.faces.size());
   for (int f = 0; f < nf; ++f) patch[q.face_coarse[f]].push_back(f);
+  // coarse faces quadrangulate split as a fan around a centre vertex (a split face with a
+  // vertex after the coarse ones) keep the Tutte layout below: measured against their
+  // straight-edged split, it spreads the spokes more evenly (docs/resample.md)
+  std::vector<char> fan(c.faces.size(), 0);
+  for (std::size_t sf = 0; sf < q.split_faces.size() && sf < q.split_face_coarse.size(); ++sf)
+    for (int v : q.split_faces[sf])
+      if (v >= int(c.points.size()) && q.split_face_coarse[sf] >= 0 && q.split_face_coarse[sf] < int(c.faces.size()))
+        fan[q.split_face_coarse[sf]] = 1;
 
   std::vector<std::array<Vec2, 4>> out(nf);
   std::vector<Vec2> uv(q.points.size());
@@ -807,7 +815,7 @@ std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const
     // where quadrangulate recorded each M_H0 vertex on M_B, use that layout instead (the
     // straight-edged split of the k-gon); the Tutte layout above stays as the check of the
     // patch structure and as the fallback for a face whose locations do not resolve
-    if (q.vertex_location.size() == q.points.size()) {
+    if (q.vertex_location.size() == q.points.size() && !fan[cf]) {
       bool ok = true;
       std::vector<std::array<Vec2, 4>> loc(patch[cf].size());
       for (std::size_t pf = 0; pf < patch[cf].size() && ok; ++pf)
@@ -832,7 +840,7 @@ std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const
             ok = L.id == cf;
             Vec2 u(0, 0);
             double wsum = 0;
-            for (int m = 0; m < 4 && ok; ++m) {
+            for (int m = 0; m < kLocationCorners && ok; ++m) {
               if (L.corner[m] < 0) continue;
               ok = L.corner[m] < k;
               u += poly[L.corner[m]] * L.weight[m];
@@ -1092,7 +1100,7 @@ NodeSpec make_resample_spec() {
   const ResampleParams d;
   NodeSpec s;
   s.type = "resample";
-  s.version = 9;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8; 6: angle polygons, non-convex quad split; 7: snap_creases 10; 8: no snapping in folded quads; 9: arc-length midpoints, snapping guarded by surface distance, snap_creases 5
+  s.version = 10;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8; 6: angle polygons, non-convex quad split; 7: snap_creases 10; 8: no snapping in folded quads; 9: arc-length midpoints, snapping guarded by surface distance; 10: Tutte layout of fan faces
   s.doc = "Catmull-Clark multiresolution surface over M_H0: regions parameterized over their coarse polygons, "
           "finest level placed on the input, analysis into levels + detail vectors";
   s.inputs = {{"mesh", "TriMesh", "the input surface (its vertex colors and texture coordinates are carried to every level)"},

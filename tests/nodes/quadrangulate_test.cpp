@@ -78,7 +78,7 @@ void expect_valid(const PolyMesh& c, const QuadMesh& q, bool closed) {
         ASSERT_GE(L.id, 0);
         ASSERT_LT(L.id, int(c.faces.size()));
         double w = 0;
-        for (int k = 0; k < 4; ++k)
+        for (int k = 0; k < kLocationCorners; ++k)
           if (L.corner[k] >= 0) {
             EXPECT_LT(L.corner[k], int(c.faces[L.id].size()));
             w += L.weight[k];
@@ -89,18 +89,18 @@ void expect_valid(const PolyMesh& c, const QuadMesh& q, bool closed) {
     }
   }
   EXPECT_EQ(corners, int(c.points.size()));
-  // quads lie in the coarse face of their vertices (a quad has exactly one M_B-face-interior vertex:
-  // the face point of its split face)
+  // quads lie in the coarse face of their vertices: each has at least one M_B-face-interior
+  // vertex (the face point of its split face), and every such vertex lies in the quad's face
   for (int f = 0; f < int(q.faces.size()); ++f) {
     int inside = 0;
     for (int v : q.faces[f]) {
       const auto& L = q.vertex_location[v];
-      if (L.kind == QuadVertexLocation::Kind::Face && L.corner[2] >= 0) {
+      if (L.kind == QuadVertexLocation::Kind::Face) {
         ++inside;
         EXPECT_EQ(L.id, q.face_coarse[f]);
       }
     }
-    EXPECT_EQ(inside, 1);
+    EXPECT_GE(inside, 1);
   }
 }
 
@@ -144,9 +144,11 @@ TEST(Quadrangulate, CubeGives24Quads) {
 }
 
 TEST(Quadrangulate, HexagonAndHeptagonWithoutNewVertices) {
+  QuadrangulateParams greedy;
+  greedy.fan_sides = 0;
   for (int n : {6, 7}) {
     PolyMesh c = polygon(n);
-    QuadMesh q = quadrangulate(c);
+    QuadMesh q = quadrangulate(c, greedy);
     expect_valid(c, q, false);
     int quads = 0, tris = 0;
     for (const auto& f : q.split_faces) {
@@ -157,6 +159,64 @@ TEST(Quadrangulate, HexagonAndHeptagonWithoutNewVertices) {
     EXPECT_EQ(tris, n == 7 ? 1 : 0);
     EXPECT_EQ(int(q.faces.size()), n == 6 ? 8 : 11);
   }
+}
+
+// Many-sided faces (quadrangulate's `fan_sides`, docs/domain.md): the greedy split of a round
+// 16-gon is a ladder of thin quads spanning it; the fan of 8 quads around a centre vertex has
+// edges half as long, so it is taken. The centre sits at the mean of four spread corners, its
+// M_H0 vertex has valence 8, and its location is the polygon's centre. A strip-shaped 16-gon (8 x 1)
+// keeps the greedy split, and a 24-gon, whose centre would have valence 12 > max_valence, is
+// first cut in two.
+TEST(Quadrangulate, RoundManySidedFacesBecomeFans) {
+  PolyMesh round = polygon(16);
+  QuadMesh q = quadrangulate(round);
+  expect_valid(round, q, false);
+  EXPECT_EQ(q.split_faces.size(), 8u);
+  for (const auto& f : q.split_faces) {
+    ASSERT_EQ(f.size(), 4u);
+    EXPECT_EQ(f[0], 16);  // the centre, after the coarse vertices
+  }
+  EXPECT_EQ(q.faces.size(), 32u);
+  EXPECT_EQ(*std::max_element(q.valences.begin(), q.valences.end()), 8);
+  // with u the identity on the polygon: the centre's vertex at the origin, every other
+  // face-interior vertex strictly inside
+  int at_origin = 0;
+  for (std::size_t v = 0; v < q.points.size(); ++v) {
+    const auto& L = q.vertex_location[v];
+    if (L.kind != QuadVertexLocation::Kind::Face) continue;
+    Vec3 u(0, 0, 0);
+    for (int k = 0; k < kLocationCorners; ++k)
+      if (L.corner[k] >= 0) u += round.points[round.faces[0][L.corner[k]]] * L.weight[k];
+    EXPECT_LT(u.norm(), 1 - 1e-9) << v;
+    at_origin += u.norm() < 1e-12;
+  }
+  EXPECT_EQ(at_origin, 1);
+  // the greedy split's longest M_H0 edge is much longer
+  QuadrangulateParams greedy;
+  greedy.fan_sides = 0;
+  auto longest = [](const QuadMesh& m) {
+    double l = 0;
+    for (const auto& f : m.faces)
+      for (int j = 0; j < 4; ++j) l = std::max(l, (m.points[f[j]] - m.points[f[(j + 1) % 4]]).norm());
+    return l;
+  };
+  EXPECT_LT(longest(q), 0.7 * longest(quadrangulate(round, greedy)));
+
+  PolyMesh strip = polygon(16);
+  for (auto& p : strip.points) p[0] *= 8;
+  const QuadMesh qs = quadrangulate(strip);
+  expect_valid(strip, qs, false);
+  for (const auto& f : qs.split_faces)
+    for (int v : f) EXPECT_LT(v, 16);  // no centre
+
+  PolyMesh big = polygon(24);
+  const QuadMesh qb = quadrangulate(big);
+  expect_valid(big, qb, false);
+  int centres = 0;
+  for (std::size_t v = 0; v < qb.points.size(); ++v) centres += qb.vertex_location[v].kind == QuadVertexLocation::Kind::Face &&
+                                                             qb.valences[v] > 4;
+  EXPECT_EQ(centres, 2);
+  EXPECT_LE(*std::max_element(qb.valences.begin(), qb.valences.end()), QuadrangulateParams{}.max_valence);
 }
 
 TEST(Quadrangulate, SharpEdgesBecomeCreases) {

@@ -184,7 +184,9 @@ TEST(Resample, OpenBustKeepsItsBoundary) {
 // short sides, 4 long ones): the regular 16-gon gives each side 1/16 of the chart, so the
 // short sides' end is stretched over most of the chart and the finest quads elsewhere grow;
 // spacing the chart corners by arc length removes most of that (issue 5, bunny Hausdorff max).
-TEST(Resample, ArcLengthChartPolygonBeatsTheRegularOneOnUnevenSides) {
+namespace {
+// A curved open disk (the square grid squeezed onto the unit disk, z = 0.3 r^2 plus ripples).
+TriMesh wavy_disk() {
   const int n = 48;
   std::vector<Vec3> pts;
   std::vector<std::array<int, 3>> tris;
@@ -202,10 +204,15 @@ TEST(Resample, ArcLengthChartPolygonBeatsTheRegularOneOnUnevenSides) {
       tris.push_back({a, b, c});
       tris.push_back({a, c, e});
     }
+  return testing::trimesh_from(pts, tris);
+}
+}  // namespace
+
+TEST(Resample, ArcLengthChartPolygonBeatsTheRegularOneOnUnevenSides) {
   std::vector<double> fractions;  // 12 sides of 2 % of the boundary, then 4 of 19 %
   for (int k = 0; k < 12; ++k) fractions.push_back(0.02 * k);
   for (int k = 0; k < 4; ++k) fractions.push_back(0.24 + 0.19 * k);
-  auto d = testing::single_region(testing::trimesh_from(pts, tris), fractions);
+  auto d = testing::single_region(wavy_disk(), fractions);
   ASSERT_EQ(d.coarse.faces[0].size(), 16u);
   const TriangleSoup a = soup_from_mesh(d.mesh.mesh);
   HausdorffParams hp;
@@ -309,6 +316,39 @@ TEST(Resample, SurfaceMidpointsUndoADistortedChart) {
               " ellipse with surface midpoints %.4f %%\n", 100 * err[0], 100 * err[1], 100 * err[2]);
   EXPECT_LT(err[1], 0.33 * err[0]);
   EXPECT_LT(err[1], 1.15 * err[2]);
+}
+
+// A round region with 16 corners: quadrangulate's greedy split is a ladder of thin quads
+// spanning the disk, whose finest edges run its width in 16 steps; the fan around a centre
+// vertex (its default for such a face, laid out by the Tutte embedding in the chart) halves
+// the longest finest edge and lowers the Hausdorff max (docs/domain.md, "Fans").
+TEST(Resample, FanSplitOfARoundManySidedFaceShortensTheFinestEdges) {
+  std::vector<double> fractions;
+  for (int k = 0; k < 16; ++k) fractions.push_back(k / 16.0);
+  auto d = testing::single_region(wavy_disk(), fractions);
+  QuadrangulateParams greedy;
+  greedy.fan_sides = 0;
+  const TriangleSoup a = soup_from_mesh(d.mesh.mesh);
+  HausdorffParams hp;
+  hp.samples = 100000;
+  double err[2], longest[2];
+  for (int m = 0; m < 2; ++m) {
+    d.quads = m == 0 ? quadrangulate(d.coarse, greedy) : quadrangulate(d.coarse);
+    ResampleParams p;
+    p.levels = 4;
+    auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+    EXPECT_LT(testing::one_sided_distance(r.finest, d.mesh, false), 1e-9 * diag(d.mesh));
+    const auto& fin = r.surface.levels.back();
+    longest[m] = 0;
+    for (const auto& f : fin.faces)
+      for (int j = 0; j < 4; ++j) longest[m] = std::max(longest[m], (fin.points[f[j]] - fin.points[f[(j + 1) % 4]]).norm());
+    const auto hd = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
+    err[m] = hd.max / hd.diag_a;
+  }
+  std::printf("round 16-gon L=4: longest finest edge %.4f (greedy ladder) -> %.4f (fan), Hausdorff max %.4f -> %.4f %%\n",
+              longest[0], longest[1], 100 * err[0], 100 * err[1]);
+  EXPECT_LT(longest[1], 0.7 * longest[0]);
+  EXPECT_LT(err[1], err[0]);
 }
 
 // Texture coordinates of the input ride along to every level: with UVs that are a linear
