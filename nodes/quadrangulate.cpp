@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -99,6 +99,7 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
   // Fan centres: M_Q vertex ncv + i sits at the mean of four corners of its fan's polygon.
   std::vector<Vec3> steiner;
   std::vector<std::array<int, 4>> steiner_corners;  // local corners of the centre's face
+  std::vector<int> steiner_face;                    // the coarse face of each centre
   std::vector<int> split_face_centre;               // per split face: its fan centre, or -1
   // sum over the parts of area x the square of the part's longest edge or diagonal: how long
   // the edges of a split are over the face (a ladder of thin quads across a round face has long
@@ -206,6 +207,7 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
             const int c = int(steiner.size());
             steiner.push_back(cen);
             steiner_corners.push_back(spread);
+            steiner_face.push_back(f);
             for (int i = 0; i < m; i += 2) valence[F[poly[i]]]++;  // the spokes (to corner m - 1 too when m is odd)
             for (int i = 0; i + 1 < m; i += 2) add_part({-1, poly[i], poly[i + 1], poly[(i + 2) % m]}, c);
             if (m % 2 == 1) add_part({-1, poly[m - 1], poly[0]}, c);
@@ -278,9 +280,6 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
   auto add_centre = [&](QuadVertexLocation& L, int c, double w) {
     for (int i : steiner_corners[c]) L.add(i, 0.25 * w);
   };
-  std::vector<int> steiner_face(steiner.size(), -1);
-  for (std::size_t q = 0; q < out.split_faces.size(); ++q)
-    if (split_face_centre[q] >= 0) steiner_face[split_face_centre[q]] = out.split_face_coarse[q];
   for (int v = 0; v < l0.GetNumVertices(); ++v) {
     auto& L = out.vertex_location[l0.GetVertexChildVertex(v)];
     if (v >= ncv) {

@@ -1,7 +1,6 @@
 #include "nodes/resample.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -334,7 +333,7 @@ std::array<Vec2, 4> quad_chart_uv(const std::array<int, 4>& q, const std::array<
 // How far quad q's triangles leave the surface: the largest distance of a triangle's centroid or
 // edge midpoint to the surface point at the same chart position (quv: q's corners in the chart
 // of `loc`). `hint` carries the chart triangle of the last located sample between calls
-// (locate_hinted returns what locate would). Shared by untangle and the crease snapping.
+// (locate_hinted returns what locate would). Untangle's measure.
 double chart_deviation(const TriMesh& mesh, const std::array<int, 4>& q, const std::array<Vec2, 4>& quv,
                        const std::vector<Vec3>& pos, const ChartLocator& loc, int& hint) {
   static constexpr double w[4][3] = {{1.0 / 3, 1.0 / 3, 1.0 / 3}, {0.5, 0.5, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5}};
@@ -354,10 +353,10 @@ double chart_deviation(const TriMesh& mesh, const std::array<int, 4>& q, const s
   }
   return m;
 }
-// How far quad q's triangles leave the input: the largest distance to the input surface of a
-// triangle's centroid or edge midpoint (exact closest-point distances). Shared by untangle and
-// the crease snapping.
-// `hint`: an input triangle near the quad (-1: none); the result does not depend on it.
+// How far quad q's triangles leave the input: the largest distance to the input surface
+// (exact closest-point distances) of their centroids and the midpoints of the quad's sides and
+// diagonal; stops at the first one above `bound`. `hint`: an input triangle near the quad (-1:
+// none); the result does not depend on it. The crease snapping's measure.
 double surface_deviation(const std::array<int, 4>& q, const std::vector<Vec3>& pos, const ClosestPointIndex& cpi,
                          int hint, double bound) {
   const auto tris = split_quad(q, pos);
@@ -475,8 +474,8 @@ int untangle_in_charts(const TriMesh& mesh, const std::vector<RegionChart>& char
 // edge crosses (in its chart) an interior input edge bent by at least `min_deg`, the endpoint
 // nearer the crossing (else the other one) moves onto it, if it is free (strictly inside its
 // chart), no other crossing took it, its quads stay strictly convex in the chart, their
-// triangles get no farther from the surface (centroids and edge midpoints against the surface
-// point at the same chart position, as untangle measures it) and none of them turns to face
+// triangles get no farther from the input (surface_deviation: true distances, so sliding along
+// the surface does not count) and none of them turns to face
 // away from the input (cosine with the input normal below kFoldCos, unless it did already and
 // gets no worse). The finest level then has a vertex on the crease at each crossing, and its
 // edges between them follow the crease. Most bent edges first, each chart in a fixed order,
@@ -627,7 +626,7 @@ int snap_to_creases(const TriMesh& mesh, const std::vector<RegionChart>& charts,
           if (!convex_after(v, x)) continue;
           // a vertex with a quad facing away from the input stays; else no quad may face away
           // after the move, nor get farther from the surface (the cheap check first: the
-          // deviation locates 32 points)
+          // deviation makes 7 closest-point queries per quad)
           const double fold_before = quads_fold(v);
           const Vec2 u0 = vuv[v];
           const SurfacePoint w0 = where[v];
@@ -938,8 +937,8 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
       const auto& c = corner_uv[f];
       std::array<Vec2, 4> ep;
       for (int s = 0; s < 4; ++s) ep[s] = ehas.empty() || !ehas[fe[f][s]] ? (c[s] + c[(s + 1) % 4]) * 0.5 : emid[fe[f][s]];
-      Vec2 fp = (c[0] + c[1] + c[2] + c[3]) * 0.25;
-      if (!ehas.empty() && !segments_cross(ep[0], ep[2], ep[1], ep[3], fp)) fp = (c[0] + c[1] + c[2] + c[3]) * 0.25;
+      Vec2 fp = (c[0] + c[1] + c[2] + c[3]) * 0.25;  // the face centre, unless the edge children's segments cross
+      if (!ehas.empty()) segments_cross(ep[0], ep[2], ep[1], ep[3], fp);
       for (int g : children[f]) {
         next_chart[g] = face_chart[f];
         for (int j = 0; j < 4; ++j) {
