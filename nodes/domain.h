@@ -44,8 +44,8 @@ struct PolyMesh : TypedValue<PolyMesh> {
 //! its v0 to its v1 (0.5 after one Catmull-Clark step); a Face vertex lies inside coarse face
 //! `id` at sum_k weight[k] * u(corner[k]) (the weights sum to 1), u being any parameterization
 //! of that face over a polygon and corner[k] local corner indices into PolyMesh::faces[id]
-//! (-1 = unused slot). Up to kLocationCorners slots: a vertex made from a fan centre (docs/domain.md)
-//! uses the centre's four corners and up to three more.
+//! (-1 = unused slot). Up to kLocationCorners slots: a vertex made from a fan centre or a ring
+//! vertex (docs/domain.md, "Fans", "Rings") uses the centre's four corners and up to four more.
 constexpr int kLocationCorners = 8;
 struct QuadVertexLocation {
   enum class Kind : std::uint8_t { Corner = 0, Edge = 1, Face = 2 };
@@ -70,8 +70,8 @@ struct QuadMesh : TypedValue<QuadMesh> {
   std::vector<std::array<int, 2>> creases;  //!< sharp edges (vertex id pairs, a < b)
   std::vector<QuadVertexLocation> vertex_location;  //!< #V where each vertex sits on M_B
   //! The quadrangulation of M_B before the Catmull-Clark step (M_Q: quads and triangles over
-  //! the coarse vertices and the fan centres); its vertex i < #V(M_B) is coarse vertex i, the
-  //! vertices after those are the fan centres (corner -1 in split_face_corners).
+  //! the coarse vertices and the new vertices); its vertex i < #V(M_B) is coarse vertex i, the
+  //! vertices after those are the fan centres and ring vertices (corner -1 in split_face_corners).
   std::vector<std::vector<int>> split_faces;
   std::vector<int> split_face_coarse;  //!< coarse face of each split face
   //! #split faces: local corner indices (into PolyMesh::faces[coarse]) of each split face

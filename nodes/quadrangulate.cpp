@@ -5,6 +5,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <set>
 #include <memory>
 #include <string>
 
@@ -96,11 +97,13 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
     valence[e.v0]++;
     valence[e.v1]++;
   }
-  // Fan centres: M_Q vertex ncv + i sits at the mean of four corners of its fan's polygon.
+  // Steiner vertices (fan centres, ring vertices): M_Q vertex ncv + s, at sum_k w_k * corner_k
+  // of its face (local corners), which is also where its M_H0 vertex is located on M_B
+  using Weights = std::vector<std::pair<int, double>>;
   std::vector<Vec3> steiner;
-  std::vector<std::array<int, 4>> steiner_corners;  // local corners of the centre's face
-  std::vector<int> steiner_face;                    // the coarse face of each centre
-  std::vector<int> split_face_centre;               // per split face: its fan centre, or -1
+  std::vector<Weights> steiner_loc;
+  std::vector<int> steiner_face;                 // the coarse face of each Steiner vertex
+  std::set<std::pair<int, int>> steiner_edges;    // M_Q edges with a Steiner end (vertex ids)
   // sum over the parts of area x the square of the part's longest edge or diagonal: how long
   // the edges of a split are over the face (a ladder of thin quads across a round face has long
   // edges everywhere, a fan only towards far corners)
@@ -116,48 +119,211 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
   for (int f = 0; f < int(coarse.faces.size()); ++f) {
     const auto& F = coarse.faces[f];
     const int n = int(F.size());
-    auto forbidden = [&](int i, int j) {  // local corners i, j of F
-      const auto k = key(F[i], F[j]);
+    // a vertex of a split of F: ref >= 0 is local corner ref of F, ref < 0 Steiner vertex -1 - ref
+    auto vid = [&](int r) { return r >= 0 ? F[r] : ncv + (-1 - r); };
+    auto pos = [&](int r) { return r >= 0 ? coarse.points[F[r]] : steiner[-1 - r]; };
+    auto new_steiner = [&](const Vec3& p, Weights w, int sides) {
+      steiner.push_back(p);
+      steiner_loc.push_back(std::move(w));
+      steiner_face.push_back(f);
+      valence.push_back(sides);
+      return -int(steiner.size());
+    };
+    auto forbidden = [&](int a, int b) {  // refs a, b
+      const auto k = key(vid(a), vid(b));
+      if (a < 0 || b < 0) return steiner_edges.count(k) > 0;
       return coarse_edge.count(k) > 0 || diagonals.count(k) > 0;
     };
-    auto add_part = [&](const std::vector<int>& part, int centre) {
+    auto add_part = [&](const std::vector<int>& part) {
       const int np = int(part.size());
-      std::vector<int> verts;
-      for (int i : part) verts.push_back(i < 0 ? ncv + centre : F[i]);
+      std::vector<int> verts, corners;
+      for (int r : part) verts.push_back(vid(r)), corners.push_back(r < 0 ? -1 : r);
       for (int k = 0; k < np; ++k) {
         const int i = part[k], j = part[(k + 1) % np];
-        if (i >= 0 && j >= 0 && (i + 1) % n != j && (j + 1) % n != i) diagonals[key(F[i], F[j])] = {f, i, j};
+        if (i < 0 || j < 0) steiner_edges.insert(key(vid(i), vid(j)));
+        else if ((i + 1) % n != j && (j + 1) % n != i) diagonals[key(F[i], F[j])] = {f, i, j};
       }
       out.split_faces.push_back(verts);
       out.split_face_coarse.push_back(f);
-      out.split_face_corners.push_back(part);
-      split_face_centre.push_back(centre);
+      out.split_face_corners.push_back(corners);
     };
-    // the greedy split of a polygon given by local corners of F
+    // the greedy split of a polygon given by refs
     auto greedy = [&](const std::vector<int>& poly, bool commit) {
       std::vector<Vec3> pts;
-      for (int i : poly) pts.push_back(coarse.points[F[i]]);
+      for (int r : poly) pts.push_back(pos(r));
       auto parts = split_polygon(
           pts,
           [&](int i, int j) {
             if (forbidden(poly[i], poly[j])) return -1;
             if (!commit) return 0;
-            return std::max(valence[F[poly[i]]], valence[F[poly[j]]]) + 1 > params.max_valence ? 1 : 0;
+            return std::max(valence[vid(poly[i])], valence[vid(poly[j])]) + 1 > params.max_valence ? 1 : 0;
           },
           [&](int i, int j) {
             if (!commit) return;
-            valence[F[poly[i]]]++;
-            valence[F[poly[j]]]++;
+            valence[vid(poly[i])]++;
+            valence[vid(poly[j])]++;
           });
       for (auto& part : parts)
         for (int& i : part) i = poly[i];
       return parts;
     };
-    // splits polygon `poly` (local corners of F, in order): a fan around a new centre when that
-    // is cheaper than the greedy split; a polygon whose centre would exceed max_valence is first
-    // cut in two at its shortest diagonal between opposite corners
+    auto greedy_cost = [&](const std::vector<int>& poly) {
+      double c = 0;
+      for (const auto& part : greedy(poly, false)) {
+        std::vector<Vec3> q;
+        for (int r : part) q.push_back(pos(r));
+        c += cost(q);
+      }
+      return c;
+    };
+    // the fan of polygon `poly` around `centre` (a Steiner ref): quads (centre, 2i, 2i+1, 2i+2),
+    // a triangle closing an odd count
+    auto fan_cost = [&](const std::vector<int>& poly, const Vec3& cen) {
+      const int m = int(poly.size());
+      double c = 0;
+      for (int i = 0; i + 1 < m; i += 2) c += cost({cen, pos(poly[i]), pos(poly[i + 1]), pos(poly[(i + 2) % m])});
+      if (m % 2 == 1) c += cost({cen, pos(poly[m - 1]), pos(poly[0])});
+      return c;
+    };
+    auto make_fan = [&](const std::vector<int>& poly, int centre) {
+      const int m = int(poly.size());
+      for (int i = 0; i < m; i += 2) valence[vid(poly[i])]++, valence[vid(centre)]++;  // the spokes (to corner m - 1 too when m is odd)
+      for (int i = 0; i + 1 < m; i += 2) add_part({centre, poly[i], poly[i + 1], poly[(i + 2) % m]});
+      if (m % 2 == 1) add_part({centre, poly[m - 1], poly[0]});
+    };
+    // the centre of polygon `poly` (local corners): the mean of four corners spread by arc length
+    auto spread_centre = [&](const std::vector<int>& poly) {
+      const int m = int(poly.size());
+      auto P = [&](int i) { return coarse.points[F[poly[((i % m) + m) % m]]]; };
+      std::vector<double> at(m + 1, 0.0);
+      for (int i = 0; i < m; ++i) at[i + 1] = at[i] + (P(i + 1) - P(i)).norm();
+      Weights w;
+      Vec3 cen(0, 0, 0);
+      for (int q = 0, prev = -1; q < 4; ++q) {  // the corner nearest to each quarter, increasing
+        int best = prev + 1;
+        for (int i = prev + 1; i <= m - 4 + q; ++i)
+          if (std::fabs(at[i] - at[m] * q / 4.0) < std::fabs(at[best] - at[m] * q / 4.0)) best = i;
+        w.emplace_back(poly[best], 0.25);
+        cen += P(best) * 0.25;
+        prev = best;
+      }
+      return std::pair(cen, w);
+    };
+    // a ring of quads along the border of a deep polygon (local corners), around an inner polygon
+    // of about 12 vertices that is split as a fan or greedily; false when it does not apply
+    auto ring = [&](const std::vector<int>& poly) {
+      const int m = int(poly.size());
+      if (params.ring_depth <= 0 || m < 10) return false;
+      auto P = [&](int i) { return coarse.points[F[poly[((i % m) + m) % m]]]; };
+      std::vector<double> at(m + 1, 0.0);
+      Vec3 area(0, 0, 0);
+      for (int i = 0; i < m; ++i) at[i + 1] = at[i] + (P(i + 1) - P(i)).norm(), area += OpenMesh::cross(P(i), P(i + 1));
+      const double perimeter = at[m], spacing = perimeter / m;
+      if (!(perimeter > 0) || area.norm() / perimeter < params.ring_depth * spacing) return false;  // 2A / L
+      // about 12 inner vertices (a fan of about 12 spokes has wedges about as wide as long),
+      // as many fewer than the corners as is even
+      const int r = std::min(m - 2, m % 2 == 0 ? 12 : (m >= 15 ? 13 : 11));
+      // spokes s_0 < s_1 < ... < s_{r-1} (< s_0 + m) with odd gaps, their arc lengths as even as
+      // possible: dynamic programme over (spoke j, corner), for every start corner
+      const double gap = perimeter / r;
+      auto arc = [&](int a, int b) {  // arc length from corner a to corner b >= a (indices may exceed m)
+        auto A = [&](int i) { return at[i % m] + (i / m) * perimeter; };
+        return A(b) - A(a);
+      };
+      double best_cost = std::numeric_limits<double>::infinity();
+      std::vector<int> spokes;
+      for (int start = 0; start < m; ++start) {
+        // c[j][i]: the best cost with spoke j at corner start + i
+        std::vector<std::vector<double>> c(r + 1, std::vector<double>(m + 1, std::numeric_limits<double>::infinity()));
+        std::vector<std::vector<int>> from(r + 1, std::vector<int>(m + 1, -1));
+        c[0][0] = 0;
+        for (int j = 0; j < r; ++j)
+          for (int i = 0; i <= m; ++i) {
+            if (!std::isfinite(c[j][i])) continue;
+            for (int d = 1; i + d <= m; d += 2) {
+              const double g = arc(start + i, start + i + d) - gap;
+              const double v = c[j][i] + g * g;
+              if (v < c[j + 1][i + d]) c[j + 1][i + d] = v, from[j + 1][i + d] = i;
+            }
+          }
+        if (c[r][m] < best_cost) {
+          best_cost = c[r][m];
+          spokes.assign(r, 0);
+          for (int j = r, i = m; j > 0; --j) {
+            i = from[j][i];
+            spokes[j - 1] = (start + i) % m;
+          }
+        }
+      }
+      if (spokes.empty()) return false;
+      // the sectors between consecutive spokes, with their ring vertices I_j on the way from
+      // corner s_j towards the centre, one spacing in
+      const auto [cen, cen_w] = spread_centre(poly);
+      std::vector<int> inner(r);
+      std::vector<Vec3> ipos(r);
+      std::vector<Weights> iw(r);
+      for (int j = 0; j < r; ++j) {
+        const Vec3 p = P(spokes[j]);
+        const double len = (cen - p).norm();
+        const double a = std::clamp(len > 0 ? spacing / len : 0.5, 0.1, 0.5);
+        ipos[j] = p + (cen - p) * a;
+        iw[j] = {{poly[spokes[j]], 1 - a}};
+        for (const auto& [k, w] : cen_w) iw[j].emplace_back(k, a * w);
+      }
+      // plan every sector's split before committing anything: a sector whose split would repeat
+      // an edge leaves the polygon to the fan or the greedy split
+      std::vector<std::vector<std::vector<int>>> sector_parts(r);
+      std::vector<std::vector<int>> sectors(r);
+      const int first = -int(steiner.size()) - 1;  // the ref ring vertex 0 will get
+      auto iref = [&](int j) { return first - (j % r); };
+      steiner.insert(steiner.end(), ipos.begin(), ipos.end());  // provisional, for pos()
+      bool ok = true;
+      for (int j = 0; j < r && ok; ++j) {
+        auto& sec = sectors[j];
+        sec = {iref(j)};
+        const int a = spokes[j], b = spokes[(j + 1) % r] + (spokes[(j + 1) % r] <= a ? m : 0);
+        for (int i = a; i <= b; ++i) sec.push_back(poly[i % m]);
+        sec.push_back(iref(j + 1));
+        if (sec.size() == 4) sector_parts[j] = {sec};
+        else {
+          try {
+            sector_parts[j] = greedy(sec, false);
+          } catch (const InvalidInput&) {
+            ok = false;
+          }
+        }
+      }
+      steiner.resize(steiner.size() - r);
+      if (!ok) return false;
+      for (int j = 0; j < r; ++j) inner[j] = new_steiner(ipos[j], iw[j], 2);
+      for (int j = 0; j < r; ++j) {
+        valence[vid(poly[spokes[j]])]++, valence[vid(inner[j])]++;
+        std::set<std::pair<int, int>> sides;
+        for (std::size_t k = 0; k < sectors[j].size(); ++k)
+          sides.insert(key(sectors[j][k], sectors[j][(k + 1) % sectors[j].size()]));
+        for (const auto& part : sector_parts[j]) {
+          for (std::size_t k = 0; k < part.size(); ++k)  // the sector's diagonals
+            if (!sides.count(key(part[k], part[(k + 1) % part.size()])))
+              valence[vid(part[k])]++, valence[vid(part[(k + 1) % part.size()])]++;
+          add_part(part);
+        }
+      }
+      // the inner polygon: a fan around the centre when allowed and cheaper, else greedy
+      if (params.fan_sides > 0 && r >= params.fan_sides && (r + 1) / 2 <= params.max_valence &&
+          fan_cost(inner, cen) < greedy_cost(inner)) {
+        make_fan(inner, new_steiner(cen, cen_w, 0));
+      } else {
+        for (const auto& part : greedy(inner, true)) add_part(part);
+      }
+      return true;
+    };
+    // splits polygon `poly` (local corners of F, in order): a ring around an inner polygon when
+    // it is deep, else a fan around a new centre when that is cheaper than the greedy split; a
+    // polygon whose centre would exceed max_valence is first cut in two at its shortest diagonal
+    // between opposite corners
     std::function<void(const std::vector<int>&)> split = [&](const std::vector<int>& poly) {
       const int m = int(poly.size());
+      if (ring(poly)) return;
       if (params.fan_sides > 0 && m >= params.fan_sides) {
         auto P = [&](int i) { return coarse.points[F[poly[((i % m) + m) % m]]]; };
         if ((m + 1) / 2 > params.max_valence) {
@@ -181,41 +347,14 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
             return;
           }
         } else {
-          // the centre: the mean of four corners spread by arc length along the polygon
-          std::vector<double> at(m + 1, 0.0);
-          for (int i = 0; i < m; ++i) at[i + 1] = at[i] + (P(i + 1) - P(i)).norm();
-          std::array<int, 4> spread{};
-          for (int q = 0, prev = -1; q < 4; ++q) {  // the corner nearest to each quarter, increasing
-            int best = prev + 1;
-            for (int i = prev + 1; i <= m - 4 + q; ++i)
-              if (std::fabs(at[i] - at[m] * q / 4.0) < std::fabs(at[best] - at[m] * q / 4.0)) best = i;
-            spread[q] = poly[best];
-            prev = best;
-          }
-          Vec3 cen(0, 0, 0);
-          for (int i : spread) cen += coarse.points[F[i]] * 0.25;
-          double fan_cost = 0, greedy_cost = 0;
-          for (int i = 0; i + 1 < m; i += 2) fan_cost += cost({cen, P(i), P(i + 1), P(i + 2)});
-          if (m % 2 == 1) fan_cost += cost({cen, P(m - 1), P(0)});
-          for (const auto& part : greedy(poly, false)) {
-            std::vector<Vec3> q;
-            for (int i : part) q.push_back(coarse.points[F[i]]);
-            greedy_cost += cost(q);
-          }
-          if (fan_cost < greedy_cost) {
-            // quads (centre, 2i, 2i+1, 2i+2), a triangle closing an odd count
-            const int c = int(steiner.size());
-            steiner.push_back(cen);
-            steiner_corners.push_back(spread);
-            steiner_face.push_back(f);
-            for (int i = 0; i < m; i += 2) valence[F[poly[i]]]++;  // the spokes (to corner m - 1 too when m is odd)
-            for (int i = 0; i + 1 < m; i += 2) add_part({-1, poly[i], poly[i + 1], poly[(i + 2) % m]}, c);
-            if (m % 2 == 1) add_part({-1, poly[m - 1], poly[0]}, c);
+          const auto [cen, cen_w] = spread_centre(poly);
+          if (fan_cost(poly, cen) < greedy_cost(poly)) {
+            make_fan(poly, new_steiner(cen, cen_w, 0));
             return;
           }
         }
       }
-      for (const auto& part : greedy(poly, true)) add_part(part, -1);
+      for (const auto& part : greedy(poly, true)) add_part(part);
     };
     std::vector<int> all(n);
     for (int i = 0; i < n; ++i) all[i] = i;
@@ -276,16 +415,21 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
 
   // Where each new vertex sits on M_B.
   out.vertex_location.resize(dst.size());
-  // a fan centre sits at the mean of its four spread corners
-  auto add_centre = [&](QuadVertexLocation& L, int c, double w) {
-    for (int i : steiner_corners[c]) L.add(i, 0.25 * w);
+  // adds M_Q vertex v (a corner or a Steiner vertex of coarse face cf) with weight w
+  auto add_vertex = [&](QuadVertexLocation& L, int cf, int v, double w) {
+    if (v >= ncv) {
+      for (const auto& [c, cw] : steiner_loc[v - ncv]) L.add(c, cw * w);
+      return;
+    }
+    const auto& F = coarse.faces[cf];
+    L.add(int(std::find(F.begin(), F.end(), v) - F.begin()), w);
   };
   for (int v = 0; v < l0.GetNumVertices(); ++v) {
     auto& L = out.vertex_location[l0.GetVertexChildVertex(v)];
     if (v >= ncv) {
       L.kind = QuadVertexLocation::Kind::Face;
       L.id = steiner_face[v - ncv];
-      add_centre(L, v - ncv, 1.0);
+      add_vertex(L, L.id, v, 1.0);
       continue;
     }
     L.kind = QuadVertexLocation::Kind::Corner;
@@ -296,13 +440,11 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
     const auto ev = l0.GetEdgeVertices(e);
     auto& L = out.vertex_location[l0.GetEdgeChildVertex(e)];
     const auto k = key(ev[0], ev[1]);
-    if (ev[0] >= ncv || ev[1] >= ncv) {  // a fan spoke: halfway from the centre to a corner
-      const int c = std::max(ev[0], ev[1]) - ncv;
+    if (ev[0] >= ncv || ev[1] >= ncv) {  // an edge from a Steiner vertex: halfway along it
       L.kind = QuadVertexLocation::Kind::Face;
-      L.id = steiner_face[c];
-      const auto& F = coarse.faces[L.id];
-      add_centre(L, c, 0.5);
-      L.add(int(std::find(F.begin(), F.end(), std::min(ev[0], ev[1])) - F.begin()), 0.5);
+      L.id = steiner_face[std::max(ev[0], ev[1]) - ncv];
+      add_vertex(L, L.id, ev[0], 0.5);
+      add_vertex(L, L.id, ev[1], 0.5);
     } else if (auto it = coarse_edge.find(k); it != coarse_edge.end()) {
       L.kind = QuadVertexLocation::Kind::Edge;
       L.id = it->second;
@@ -317,13 +459,9 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
   }
   for (int q = 0; q < l0.GetNumFaces(); ++q) {
     auto& L = out.vertex_location[l0.GetFaceChildVertex(q)];
-    const auto& c = out.split_face_corners[q];
     L.kind = QuadVertexLocation::Kind::Face;
     L.id = out.split_face_coarse[q];
-    for (int i : c) {
-      if (i < 0) add_centre(L, split_face_centre[q], 1.0 / double(c.size()));
-      else L.add(i, 1.0 / double(c.size()));
-    }
+    for (int v : out.split_faces[q]) add_vertex(L, L.id, v, 1.0 / double(out.split_faces[q].size()));
   }
 
   // Quads in parent order, their coarse face and shape number.
@@ -357,7 +495,7 @@ NodeSpec make_quadrangulate_spec() {
   const QuadrangulateParams d;
   NodeSpec s;
   s.type = "quadrangulate";
-  s.version = 2;  // 2: fan split of many-sided faces
+  s.version = 3;  // 2: fan split of many-sided faces; 3: rings in deep faces
   s.doc = "split of M_B into quads (greedy by lowest shape number, or a fan around a centre vertex for many-sided faces "
           "where that makes shorter edges), then one Catmull-Clark step -> all-quad M_H0";
   s.inputs = {{"coarse", "PolyMesh", "M_B from extract"}};
@@ -368,12 +506,16 @@ NodeSpec make_quadrangulate_spec() {
                                  "a cut that would raise an M_H0 corner above this valence is taken only when no other cut is left"),
               ParamSpec::integer("fan_sides", d.fan_sides, 0, 1000,
                                  "coarse faces with at least this many corners become a fan of quads around a centre vertex when "
-                                 "that gives shorter edges than the greedy split (0 = never)")};
+                                 "that gives shorter edges than the greedy split (0 = never)"),
+              ParamSpec::real("ring_depth", d.ring_depth, 0, 100,
+                              "coarse faces of 10 or more corners at least this deep (2 x area / perimeter, in mean side lengths) "
+                              "get a ring of quads along their border around an inner polygon of about 12 vertices (0 = never)")};
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
     QuadrangulateParams p;
     p.creases = ps.get_bool("creases");
     p.max_valence = int(ps.get_int("max_valence"));
     p.fan_sides = int(ps.get_int("fan_sides"));
+    p.ring_depth = ps.get_real("ring_depth");
     auto out = std::make_shared<QuadMesh>(quadrangulate(in.get<PolyMesh>("coarse"), p));
     int regular = 0;
     for (int v : out->valences) regular += v == 4;

@@ -7,7 +7,10 @@
 //! becomes instead a fan of quads (centre, 2i, 2i+1, 2i+2) around one new vertex at the mean of
 //! its corners when that makes shorter edges (sum over the parts of area x the square of the
 //! part's longest edge or diagonal); a greedy split of a round many-sided face is a ladder of
-//! long thin quads. One Catmull-Clark step (OpenSubdiv Far,
+//! long thin quads. A face of 10 or more corners at least `ring_depth` mean sides deep (2 area /
+//! perimeter) gets first a ring of quads along its border, between its corners and an inner
+//! polygon of about 12 new vertices, and the inner polygon is split as a fan or greedily
+//! (docs/domain.md, "Rings"). One Catmull-Clark step (OpenSubdiv Far,
 //! boundary VTX_BOUNDARY_EDGE_ONLY, sharp coarse edges as infinitely sharp creases) then
 //! gives the all-quad M_H0, with per-quad shape numbers, per-vertex valences, the coarse face
 //! of each quad and the location of each vertex on M_B (for resampling; docs/domain.md).
@@ -24,6 +27,7 @@ namespace patina {
 struct QuadrangulateParams {
   bool creases = true;   // sharp (constraint) coarse edges become infinitely sharp creases
   int fan_sides = 6;     // faces with at least this many corners may become a fan around a centre vertex (0 = never), [0, 1000]
+  double ring_depth = 2;  // a face of 10+ corners at least this deep (2 area / perimeter, in mean side lengths) gets a ring of quads along its border (0 = never), [0, 100]
   int max_valence = 9;   // a cut that would raise a vertex above this valence is taken only when no other is left, [3, 1000]
 };
 

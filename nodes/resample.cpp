@@ -689,9 +689,10 @@ std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const
       if (e >= 0 && e < int(c.edges.size())) coarse_edge_faces[e].push_back(cf);
   std::vector<std::vector<int>> patch(c.faces.size());
   for (int f = 0; f < nf; ++f) patch[q.face_coarse[f]].push_back(f);
-  // coarse faces quadrangulate split as a fan around a centre vertex (a split face with a
-  // vertex after the coarse ones) keep the Tutte layout below: measured against their
-  // straight-edged split, it spreads the spokes more evenly (docs/resample.md)
+  // coarse faces quadrangulate split with new vertices, as a fan around a centre or a ring
+  // around an inner polygon (a split face with a vertex after the coarse ones), keep the Tutte
+  // layout below: measured against their straight-edged split, it spreads the spokes more
+  // evenly (docs/resample.md)
   std::vector<char> fan(c.faces.size(), 0);
   for (std::size_t sf = 0; sf < q.split_faces.size() && sf < q.split_face_coarse.size(); ++sf)
     for (int v : q.split_faces[sf])

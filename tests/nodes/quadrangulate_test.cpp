@@ -168,8 +168,10 @@ TEST(Quadrangulate, HexagonAndHeptagonWithoutNewVertices) {
 // keeps the greedy split, and a 24-gon, whose centre would have valence 12 > max_valence, is
 // first cut in two.
 TEST(Quadrangulate, RoundManySidedFacesBecomeFans) {
+  QuadrangulateParams fans;
+  fans.ring_depth = 0;  // else the round ones get a ring (below)
   PolyMesh round = polygon(16);
-  QuadMesh q = quadrangulate(round);
+  QuadMesh q = quadrangulate(round, fans);
   expect_valid(round, q, false);
   EXPECT_EQ(q.split_faces.size(), 8u);
   for (const auto& f : q.split_faces) {
@@ -194,6 +196,7 @@ TEST(Quadrangulate, RoundManySidedFacesBecomeFans) {
   // the greedy split's longest M_H0 edge is much longer
   QuadrangulateParams greedy;
   greedy.fan_sides = 0;
+  greedy.ring_depth = 0;
   auto longest = [](const QuadMesh& m) {
     double l = 0;
     for (const auto& f : m.faces)
@@ -204,19 +207,71 @@ TEST(Quadrangulate, RoundManySidedFacesBecomeFans) {
 
   PolyMesh strip = polygon(16);
   for (auto& p : strip.points) p[0] *= 8;
-  const QuadMesh qs = quadrangulate(strip);
+  const QuadMesh qs = quadrangulate(strip, fans);
   expect_valid(strip, qs, false);
   for (const auto& f : qs.split_faces)
     for (int v : f) EXPECT_LT(v, 16);  // no centre
 
   PolyMesh big = polygon(24);
-  const QuadMesh qb = quadrangulate(big);
+  const QuadMesh qb = quadrangulate(big, fans);
   expect_valid(big, qb, false);
   int centres = 0;
   for (std::size_t v = 0; v < qb.points.size(); ++v) centres += qb.vertex_location[v].kind == QuadVertexLocation::Kind::Face &&
                                                              qb.valences[v] > 4;
   EXPECT_EQ(centres, 2);
   EXPECT_LE(*std::max_element(qb.valences.begin(), qb.valences.end()), QuadrangulateParams{}.max_valence);
+}
+
+// A deep face (2 area / perimeter at least ring_depth mean sides) gets a ring of quads along its
+// border around an inner polygon of 12 vertices, fanned around a centre: a round 24-gon gives
+// 12 ring vertices and a centre, 6 + 2 x 6 sector quads (odd gaps of 1 and 3 corners) and a fan
+// of 6; its longest M_H0 edge is shorter than the fan's, its vertices stay within max_valence.
+// A strip-shaped 24-gon is shallow and keeps its greedy split.
+TEST(Quadrangulate, DeepManySidedFacesGetARing) {
+  PolyMesh round = polygon(24);
+  const QuadMesh q = quadrangulate(round);
+  expect_valid(round, q, false);
+  int steiner = 0;
+  for (const auto& f : q.split_faces)
+    for (int v : f) steiner = std::max(steiner, v - 23);
+  EXPECT_EQ(steiner, 13);
+  EXPECT_EQ(q.split_faces.size(), 24u);
+  for (const auto& f : q.split_faces) EXPECT_EQ(f.size(), 4u);
+  EXPECT_EQ(q.faces.size(), 96u);
+  EXPECT_LE(*std::max_element(q.valences.begin(), q.valences.end()), QuadrangulateParams{}.max_valence);
+  // the corners on the open border: the 12 spokes' ends have valence 3 (two sides, one edge
+  // inward), the sectors' diagonals add one more at 6 corners, the others keep 2
+  std::map<int, int> corner_valence;
+  for (std::size_t v = 0; v < q.points.size(); ++v)
+    if (q.vertex_location[v].kind == QuadVertexLocation::Kind::Corner) corner_valence[q.valences[v]]++;
+  EXPECT_EQ(corner_valence, (std::map<int, int>{{2, 6}, {3, 18}})) << ::testing::PrintToString(corner_valence);
+  // with u the identity on the polygon every face-interior vertex lies strictly inside
+  for (std::size_t v = 0; v < q.points.size(); ++v) {
+    const auto& L = q.vertex_location[v];
+    if (L.kind != QuadVertexLocation::Kind::Face) continue;
+    Vec3 u(0, 0, 0);
+    double w = 0;
+    for (int k = 0; k < kLocationCorners; ++k)
+      if (L.corner[k] >= 0) u += round.points[round.faces[0][L.corner[k]]] * L.weight[k], w += L.weight[k];
+    EXPECT_NEAR(w, 1.0, 1e-12) << v;
+    EXPECT_LT(u.norm(), 1 - 1e-9) << v;
+  }
+  auto longest = [](const QuadMesh& m) {
+    double l = 0;
+    for (const auto& f : m.faces)
+      for (int j = 0; j < 4; ++j) l = std::max(l, (m.points[f[j]] - m.points[f[(j + 1) % 4]]).norm());
+    return l;
+  };
+  QuadrangulateParams fans;
+  fans.ring_depth = 0;
+  EXPECT_LT(longest(q), 0.8 * longest(quadrangulate(round, fans)));
+
+  PolyMesh strip = polygon(24);
+  for (auto& p : strip.points) p[0] *= 8;
+  const QuadMesh qs = quadrangulate(strip);
+  expect_valid(strip, qs, false);
+  for (const auto& f : qs.split_faces)
+    for (int v : f) EXPECT_LT(v, 24);  // no Steiner vertex
 }
 
 TEST(Quadrangulate, SharpEdgesBecomeCreases) {

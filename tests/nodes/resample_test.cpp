@@ -320,20 +320,23 @@ TEST(Resample, SurfaceMidpointsUndoADistortedChart) {
 
 // A round region with 16 corners: quadrangulate's greedy split is a ladder of thin quads
 // spanning the disk, whose finest edges run its width in 16 steps; the fan around a centre
-// vertex (its default for such a face, laid out by the Tutte embedding in the chart) halves
-// the longest finest edge and lowers the Hausdorff max (docs/domain.md, "Fans").
-TEST(Resample, FanSplitOfARoundManySidedFaceShortensTheFinestEdges) {
+// vertex (laid out by the Tutte embedding in the chart) halves the longest finest edge and
+// lowers the Hausdorff max (docs/domain.md, "Fans"); the ring around an inner fan (the default
+// for such a deep face, "Rings") shortens the longest finest edge again.
+TEST(Resample, FanAndRingSplitsOfARoundManySidedFaceShortenTheFinestEdges) {
   std::vector<double> fractions;
   for (int k = 0; k < 16; ++k) fractions.push_back(k / 16.0);
   auto d = testing::single_region(wavy_disk(), fractions);
-  QuadrangulateParams greedy;
+  QuadrangulateParams greedy, fan;
   greedy.fan_sides = 0;
+  greedy.ring_depth = 0;
+  fan.ring_depth = 0;
   const TriangleSoup a = soup_from_mesh(d.mesh.mesh);
   HausdorffParams hp;
   hp.samples = 100000;
-  double err[2], longest[2];
-  for (int m = 0; m < 2; ++m) {
-    d.quads = m == 0 ? quadrangulate(d.coarse, greedy) : quadrangulate(d.coarse);
+  double err[3], longest[3];
+  for (int m = 0; m < 3; ++m) {
+    d.quads = quadrangulate(d.coarse, m == 0 ? greedy : m == 1 ? fan : QuadrangulateParams{});
     ResampleParams p;
     p.levels = 4;
     auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
@@ -345,10 +348,13 @@ TEST(Resample, FanSplitOfARoundManySidedFaceShortensTheFinestEdges) {
     const auto hd = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
     err[m] = hd.max / hd.diag_a;
   }
-  std::printf("round 16-gon L=4: longest finest edge %.4f (greedy ladder) -> %.4f (fan), Hausdorff max %.4f -> %.4f %%\n",
-              longest[0], longest[1], 100 * err[0], 100 * err[1]);
+  std::printf("round 16-gon L=4: longest finest edge %.4f (greedy ladder) -> %.4f (fan) -> %.4f (ring), Hausdorff max "
+              "%.4f -> %.4f -> %.4f %%\n",
+              longest[0], longest[1], longest[2], 100 * err[0], 100 * err[1], 100 * err[2]);
   EXPECT_LT(longest[1], 0.7 * longest[0]);
   EXPECT_LT(err[1], err[0]);
+  EXPECT_LT(longest[2], longest[1]);
+  EXPECT_LT(err[2], err[1]);
 }
 
 // Texture coordinates of the input ride along to every level: with UVs that are a linear
