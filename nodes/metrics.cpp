@@ -158,7 +158,8 @@ MetricsResult compute_metrics(const TriMesh& mesh, const MultiresSurface* surfac
   } else if (surface) {
     const auto& fine = surface->levels.back();
     check_quads(fine.points, fine.faces, "surface finest level");
-    out = soup_from_quads(fine.points, fine.faces);
+    out.points = fine.points;
+    out.triangles = level_triangles(*surface, int(surface->levels.size()) - 1, fine.points);
     out_source = "surface";
   }
   const bool have_out = !out_source.empty();

@@ -30,7 +30,16 @@ struct MultiresSurface : TypedValue<MultiresSurface> {
   //! empty, or per level the per-vertex texture coordinates of the input (barycentric at each
   //! finest vertex's input location; coarser levels take their vertex child's, like colors)
   std::vector<std::vector<Vec2>> level_uvs;
+  //! empty, or per finest-level quad the diagonal it is split along into triangles: 0 = q0-q2,
+  //! 1 = q1-q3 (resample picks the one that lies nearer the input; docs/resample.md, "Finest
+  //! triangles"). Empty: split_quads' rule (the shorter diagonal).
+  std::vector<std::uint8_t> finest_split;
 };
+
+//! The triangles of level `level` with the given vertex positions (its points, or its limit
+//! positions): quad i gives triangles 2i and 2i+1, along `finest_split` on the finest level
+//! when that is set, else by split_quads (nodes/mesh_measures.h).
+std::vector<std::array<int, 3>> level_triangles(const MultiresSurface& s, int level, const std::vector<Vec3>& points);
 
 //! Registers MultiresSurface (cache serialization) and its exporters: `.obj` (the finest
 //! level, plus every level as `<stem>.L<l>.obj` beside it, creases as `t crease` lines),

@@ -544,7 +544,7 @@ std::vector<Vec3> least_squares_coarsen(const CatmarkHierarchy& h, int level, co
   tbb::parallel_for(0, 3, [&](int c) {
     const NormalOperator a(rt, rt_rows);
     Eigen::ConjugateGradient<NormalOperator, Eigen::Lower | Eigen::Upper, NormalDiagonal> cg;
-    cg.setTolerance(1e-8);
+    cg.setTolerance(1e-6);
     cg.setMaxIterations(2000);
     cg.compute(a);
     if (cg.info() != Eigen::Success) return;

@@ -22,7 +22,7 @@ namespace patina {
 namespace {
 
 static_assert(std::is_trivially_copyable_v<Vec3>);
-constexpr std::uint32_t kFormat = 2;  // 2: + level_uvs (version 1 files still read)
+constexpr std::uint32_t kFormat = 3;  // 2: + level_uvs; 3: + finest_split (versions 1 and 2 still read)
 constexpr char kPmrMagic[8] = {'P', 'A', 'T', 'I', 'N', 'A', 'M', 'R'};
 
 void write_surface(const MultiresSurface& s, BinaryWriter& w) {
@@ -40,12 +40,13 @@ void write_surface(const MultiresSurface& s, BinaryWriter& w) {
   for (const auto& c : s.level_colors) w.vec(c);
   w.u64(s.level_uvs.size());
   for (const auto& u : s.level_uvs) w.vec(u);
+  w.vec(s.finest_split);
 }
 
 std::shared_ptr<MultiresSurface> read_surface(BinaryReader& r) {
   const std::uint32_t fmt = r.u32();
-  if (fmt != kFormat && fmt != 1)
-    throw IoError("MultiresSurface: unknown format version " + std::to_string(fmt) + " (expected 1 or " +
+  if (fmt < 1 || fmt > kFormat)
+    throw IoError("MultiresSurface: unknown format version " + std::to_string(fmt) + " (expected 1 to " +
                   std::to_string(kFormat) + ")");
   auto s = std::make_shared<MultiresSurface>();
   const auto nl = r.u64();
@@ -71,6 +72,17 @@ std::shared_ptr<MultiresSurface> read_surface(BinaryReader& r) {
     s->level_uvs.resize(nu);
     for (auto& u : s->level_uvs) u = r.vec<Vec2>();
   }
+  if (fmt >= 3) s->finest_split = r.vec<std::uint8_t>();
+  if (!s->finest_split.empty()) {
+    if (s->levels.empty() || s->finest_split.size() != s->levels.back().faces.size())
+      throw IoError("MultiresSurface: corrupt data (" + std::to_string(s->finest_split.size()) +
+                    " finest diagonals for " + std::to_string(s->levels.empty() ? 0 : s->levels.back().faces.size()) +
+                    " finest quads)");
+    for (std::size_t f = 0; f < s->finest_split.size(); ++f)
+      if (s->finest_split[f] > 1)
+        throw IoError("MultiresSurface: corrupt data (finest quad " + std::to_string(f) + " has diagonal " +
+                      std::to_string(int(s->finest_split[f])) + "; expected 0 or 1)");
+  }
   // cross-checks so a damaged file is rejected here rather than crashing a node later
   for (std::size_t l = 0; l < s->levels.size(); ++l)
     for (const auto& f : s->levels[l].faces)
@@ -92,6 +104,18 @@ std::string sibling(const std::filesystem::path& p, const std::string& suffix) {
 }
 
 }  // namespace
+
+std::vector<std::array<int, 3>> level_triangles(const MultiresSurface& s, int level, const std::vector<Vec3>& points) {
+  const auto& lv = s.levels.at(level);
+  if (level + 1 != int(s.levels.size()) || s.finest_split.size() != lv.faces.size()) return split_quads(lv.faces, points);
+  std::vector<std::array<int, 3>> t(2 * lv.faces.size());
+  for (std::size_t i = 0; i < lv.faces.size(); ++i) {
+    const auto& q = lv.faces[i];
+    if (s.finest_split[i] == 0) t[2 * i] = {q[0], q[1], q[2]}, t[2 * i + 1] = {q[0], q[2], q[3]};
+    else t[2 * i] = {q[0], q[1], q[3]}, t[2 * i + 1] = {q[1], q[2], q[3]};
+  }
+  return t;
+}
 
 void write_pmr(const MultiresSurface& s, const std::string& path) {
   BinaryWriter w;
@@ -183,7 +207,7 @@ void write_finest_ply(const MultiresSurface& s, const std::string& path, bool li
         f.put(char(u));
       }
   }
-  for (const auto& tri : split_quads(lv.faces, pts)) {
+  for (const auto& tri : level_triangles(s, int(s.levels.size()) - 1, pts)) {
     f.put(char(3));
     f.write(reinterpret_cast<const char*>(tri.data()), 3 * sizeof(int));
   }

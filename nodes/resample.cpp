@@ -1,6 +1,7 @@
 #include "nodes/resample.h"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -663,6 +664,78 @@ int snap_to_creases(const TriMesh& mesh, const std::vector<RegionChart>& charts,
 }
 }  // namespace
 
+// Each finest quad's triangles: split_quads' choice (the shorter diagonal, or the one a
+// non-convex quad or an interior valence-2 corner forces), unless the quad is bent (the
+// midpoints of its diagonals more than 2 `tol` apart), the midpoint of that diagonal lies more
+// than `tol` off the input, and the other diagonal, with both its triangles facing the same way,
+// lies nearer the input: the largest distance to the input of the diagonal's midpoint and the
+// two triangles' centroids, exact closest points (`near`: an input triangle at each vertex, a
+// hint that does not change the result). An input crease under the feature angle that runs
+// along a finest quad's longer diagonal is then kept. A choice that would give an edge more than
+// two triangles (the new diagonal is an edge of the quad mesh or another quad's chosen
+// diagonal) is undone, in quad order. 0 = split along q0-q2, 1 = along q1-q3. Per-quad work in
+// parallel, the undoing serial: the result does not depend on the thread count.
+std::vector<std::uint8_t> choose_diagonals(const std::vector<std::array<int, 4>>& faces, const std::vector<Vec3>& pos,
+                                           const std::vector<int>& near, const ClosestPointIndex& cpi, double tol) {
+  const int nf = int(faces.size());
+  const auto tris = split_quads(faces, pos);
+  std::vector<std::uint8_t> split(nf), forced(nf, 0);
+  for (int f = 0; f < nf; ++f) split[f] = tris[2 * f][2] == faces[f][2] && tris[2 * f][0] == faces[f][0] ? 0 : 1;
+  {  // split_quads' forced choices: through an interior valence-2 corner
+    const auto shorter = [&](int f) {
+      const auto t = split_quad(faces[f], pos);
+      return t[0][0] == faces[f][0] && t[0][2] == faces[f][2] ? 0 : 1;
+    };
+    for (int f = 0; f < nf; ++f) forced[f] = split[f] != shorter(f);
+  }
+  auto normal = [&](int a, int b, int c) { return OpenMesh::cross(pos[b] - pos[a], pos[c] - pos[a]); };
+  // stops once above `bound`
+  auto deviation = [&](const std::array<int, 4>& q, int d, double bound, int points) {
+    const int a = q[d], b = q[d + 1], c = q[(d + 2) % 4], e = q[(d + 3) % 4];  // diagonal a-c
+    double m = 0;
+    int hint = near[a];
+    int k = 0;
+    for (const Vec3& x : {(pos[a] + pos[c]) * 0.5, (pos[a] + pos[b] + pos[c]) / 3.0, (pos[a] + pos[c] + pos[e]) / 3.0}) {
+      if (k++ >= points) break;
+      int closest = -1;
+      m = std::max(m, cpi.distance_hinted(x, hint, &closest));
+      if (m >= bound) break;
+      hint = closest;
+    }
+    return m;
+  };
+  std::vector<std::uint8_t> flip(nf, 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, nf, 2048), [&](const auto& r) {
+    for (int f = r.begin(); f < r.end(); ++f) {
+      if (forced[f]) continue;
+      const auto& q = faces[f];
+      if ((pos[q[0]] + pos[q[2]] - pos[q[1]] - pos[q[3]]).norm() * 0.5 <= tol) continue;
+      const int other = 1 - split[f];
+      const int a = q[other], b = q[other + 1], c = q[(other + 2) % 4], e = q[(other + 3) % 4];
+      if (!(OpenMesh::dot(normal(a, b, c), normal(a, c, e)) > 0)) continue;
+      if (deviation(q, split[f], tol, 1) < tol) continue;  // its diagonal's midpoint is on the input
+      const double now = deviation(q, split[f], std::numeric_limits<double>::infinity(), 3);
+      if (deviation(q, other, now, 3) < now) flip[f] = 1;
+    }
+  });
+  // undo a flip whose diagonal is already an edge or the chosen diagonal of another quad
+  const VertexQuads vq(int(pos.size()), faces);
+  for (int f = 0; f < nf; ++f) {
+    if (!flip[f]) continue;
+    const int d = 1 - split[f], a = faces[f][d], c = faces[f][d + 2];
+    bool clash = false;
+    for (int i = vq.start[a]; i < vq.start[a + 1] && !clash; ++i) {
+      const int g = vq.inc[i] / 4, j = vq.inc[i] % 4;
+      clash = faces[g][(j + 1) % 4] == c || faces[g][(j + 3) % 4] == c ||
+              (g != f && faces[g][(j + 2) % 4] == c && (flip[g] ? 1 - split[g] : split[g]) == j % 2);
+    }
+    if (clash) flip[f] = 0;
+    else split[f] = std::uint8_t(d);
+  }
+  return split;
+}
+
+
 std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const QuadMesh& q, ChartPolygon polygon) {
   const int nf = int(q.faces.size());
   if (int(q.face_coarse.size()) != nf)
@@ -862,7 +935,7 @@ TriMesh level_trimesh(const MultiresSurface& s, int level) {
   TriMesh t;
   t.mesh.reserve(lv.points.size(), 3 * lv.faces.size() + lv.points.size(), 2 * lv.faces.size());
   for (const auto& p : lv.points) t.mesh.add_vertex(p);
-  for (const auto& tri : split_quads(lv.faces, lv.points)) {
+  for (const auto& tri : level_triangles(s, level, lv.points)) {
     const auto fh = t.mesh.add_face(OMesh::VertexHandle(tri[0]), OMesh::VertexHandle(tri[1]),
                                     OMesh::VertexHandle(tri[2]));
     if (!fh.is_valid())
@@ -998,6 +1071,13 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
       finest[v] = where[v].position(mesh);
     }
   });
+  // exact closest points on the input, built when first needed
+  const TriangleSoup input_soup = soup_from_mesh(mesh.mesh);
+  std::unique_ptr<ClosestPointIndex> cpi_index;
+  auto cpi = [&]() -> const ClosestPointIndex& {
+    if (!cpi_index) cpi_index = std::make_unique<ClosestPointIndex>(input_soup);
+    return *cpi_index;
+  };
   // the moves after placement: quads around each finest vertex, input normals, built once
   if (p.relax > 0 || p.untangle > 0 || p.snap_creases > 0) {
     const VertexQuads vq(nv, finest_faces);
@@ -1008,12 +1088,20 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
     if (p.untangle > 0)
       untangle_in_charts(mesh, charts, locators, finest_faces, face_chart, corner_uv, on_border, vq, normals, p.untangle,
                          p.untangle_reach, vuv, where, finest);
-    if (p.snap_creases > 0) {
-      const TriangleSoup soup = soup_from_mesh(mesh.mesh);
-      const ClosestPointIndex cpi(soup);
-      snap_to_creases(mesh, charts, locators, finest_faces, face_chart, corner_uv, on_border, vq, normals, cpi,
+    if (p.snap_creases > 0)
+      snap_to_creases(mesh, charts, locators, finest_faces, face_chart, corner_uv, on_border, vq, normals, cpi(),
                       p.snap_creases, vuv, where, finest);
+  }
+  std::vector<std::uint8_t> finest_split;
+  if (p.diagonals) {
+    std::vector<int> near(nv, -1);  // an input triangle at each finest vertex (a hint)
+    for (int v = 0; v < nv; ++v) {
+      const SurfacePoint& sp = where[v];
+      if (sp.tri >= 0) near[v] = charts[vchart[v]].faces[sp.tri];
+      else if (sp.v[0] >= 0)
+        for (auto fh : mesh.mesh.vf_range(OMesh::VertexHandle(sp.v[0]))) near[v] = fh.idx();
     }
+    finest_split = choose_diagonals(finest_faces, finest, near, cpi(), 1e-5 * referenced_bbox(input_soup).diagonal());
   }
   const bool colors = !mesh.vertex_colors.empty();
   std::vector<Vec3> finest_colors(colors ? nv : 0);
@@ -1067,6 +1155,7 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
 
   ResampleResult r;
   r.surface = analyze(h, finest, quads.faces, quads.creases, p.analysis);
+  r.surface.finest_split = std::move(finest_split);
   if (uvs) {
     r.surface.level_uvs.resize(p.levels);
     r.surface.level_uvs[last] = finest_uvs;
@@ -1100,7 +1189,7 @@ NodeSpec make_resample_spec() {
   const ResampleParams d;
   NodeSpec s;
   s.type = "resample";
-  s.version = 10;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8; 6: angle polygons, non-convex quad split; 7: snap_creases 10; 8: no snapping in folded quads; 9: arc-length midpoints, snapping guarded by surface distance; 10: Tutte layout of fan faces
+  s.version = 11;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8; 6: angle polygons, non-convex quad split; 7: snap_creases 10; 8: no snapping in folded quads; 9: arc-length midpoints, snapping guarded by surface distance; 10: Tutte layout of fan faces; 11: finest diagonals nearer the input, CG tolerance 1e-6
   s.doc = "Catmull-Clark multiresolution surface over M_H0: regions parameterized over their coarse polygons, "
           "finest level placed on the input, analysis into levels + detail vectors";
   s.inputs = {{"mesh", "TriMesh", "the input surface (its vertex colors and texture coordinates are carried to every level)"},
@@ -1108,7 +1197,7 @@ NodeSpec make_resample_spec() {
               {"coarse", "PolyMesh", "M_B with its edge chains"},
               {"quads", "QuadMesh", "M_H0 with face_coarse (and creases)"}};
   s.outputs = {{"surface", "MultiresSurface", "levels M_H0..M_H(L-1), details, creases, colors"},
-               {"finest", "TriMesh", "the finest level, quads split along the shorter diagonal"}};
+               {"finest", "TriMesh", "the finest level as triangles, each bent quad split along the diagonal nearer the input"}};
   s.params = {ParamSpec::integer("levels", d.levels, 1, 8, "L, the number of levels M_H0..M_H(L-1)"),
               ParamSpec::choice("analysis", "least-squares", {"least-squares", "restriction"},
                                 "coarser levels: least-squares fit of the refinement, or the vertex children"),
@@ -1122,6 +1211,9 @@ NodeSpec make_resample_spec() {
                                  "stretch-minimizing reweighting rounds per chart (Yoshizawa et al. 2004; 0 = the plain map)"),
               ParamSpec::integer("balance", d.balance, 0, 1000,
                                  "Gauss-Seidel sweeps evening out the surface areas of the M_H0 quads inside each chart (0 = none)"),
+              ParamSpec::boolean("diagonals", d.diagonals,
+                                 "split each bent finest quad into triangles along the diagonal that lies nearer the input "
+                                 "(kept in the surface; false = the shorter diagonal)"),
               ParamSpec::real("snap_creases", d.snap_creases, 0.0, 90.0,
                               "input edges bent by at least this many degrees pull the nearer endpoint of each finest edge "
                               "crossing them onto the crossing (0 = off)"),
@@ -1144,6 +1236,7 @@ NodeSpec make_resample_spec() {
     p.relax = int(ps.get_int("relax"));
     p.balance = int(ps.get_int("balance"));
     p.snap_creases = ps.get_real("snap_creases");
+    p.diagonals = ps.get_bool("diagonals");
     p.untangle = int(ps.get_int("untangle"));
     p.untangle_reach = ps.get_real("untangle_reach");
     p.stretch = int(ps.get_int("stretch"));

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "nodes/domain.h"
+#include "nodes/hausdorff.h"
 #include "nodes/multires.h"
 #include "nodes/multires_analysis.h"
 #include "nodes/parameterize.h"
@@ -31,13 +32,14 @@ struct ResampleParams {
   int midpoints = 8;  // samples along each chart-interior edge placing its child at half its surface arc length (0 = chart midpoints), [0, 64]
   int relax = 0;   // Gauss-Seidel sweeps relaxing the finest vertices in their charts, [0, 1000]
   int balance = 0;  // Gauss-Seidel sweeps evening out the M_H0 quads' surface areas in their charts, [0, 1000]
+  bool diagonals = true;  // split each bent finest quad along the diagonal nearer the input (false: the shorter one)
   double snap_creases = 10;  // input edges bent by at least this many degrees pull a finest vertex onto each crossing (0 = off), [0, 90]
   int threads = 0;                                      // 0 = all cores; does not change results
 };
 
 struct ResampleResult {
   MultiresSurface surface;
-  TriMesh finest;  //!< the finest level, each quad split along its shorter diagonal
+  TriMesh finest;  //!< the finest level as triangles (MultiresSurface::finest_split)
 };
 
 ResampleResult resample(const TriMesh& mesh, const Partition& partition, const PolyMesh& coarse,
@@ -48,8 +50,16 @@ ResampleResult resample(const TriMesh& mesh, const Partition& partition, const P
 std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& coarse, const QuadMesh& quads,
                                                         ChartPolygon polygon = ChartPolygon::Angles);
 
-//! A level of the surface as a triangle mesh (each quad split along its shorter diagonal),
-//! with the level's colors when the surface has them.
+//! The diagonal each finest quad is split along (0 = q0-q2, 1 = q1-q3): split_quads' choice,
+//! unless the quad is bent by more than `tol` and the other diagonal lies nearer the input
+//! (exact distances through `cpi`; `near`, per vertex an input triangle or -1, only speeds the
+//! queries up). See docs/resample.md, "Finest triangles". Exposed for tests.
+std::vector<std::uint8_t> choose_diagonals(const std::vector<std::array<int, 4>>& faces, const std::vector<Vec3>& pos,
+                                           const std::vector<int>& near, const ClosestPointIndex& cpi, double tol);
+
+//! A level of the surface as a triangle mesh (level_triangles: the finest level split along
+//! finest_split, the others along their shorter diagonals), with the level's colors when the
+//! surface has them.
 TriMesh level_trimesh(const MultiresSurface& s, int level);
 
 }  // namespace patina

@@ -203,6 +203,8 @@ TEST(MultiresFiles, PmrRoundTripAndRejection) {
   auto h = CatmarkHierarchy::from_quads(8, c.faces, cr, 3);
   MultiresSurface s = analyze(h, noisy_sphere_finest(h, c, 0.01), c.faces, cr);
   s.level_colors = {std::vector<Vec3>(8, Vec3(0.1, 0.2, 0.3)), {}, {}};
+  s.finest_split.assign(s.levels.back().faces.size(), 0);
+  for (std::size_t f = 0; f < s.finest_split.size(); f += 3) s.finest_split[f] = 1;
   const auto dir = std::filesystem::temp_directory_path() / ("patina_multires_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string pmr = (dir / "s.pmr").string();
@@ -216,6 +218,28 @@ TEST(MultiresFiles, PmrRoundTripAndRejection) {
   }
   EXPECT_EQ(t.creases, s.creases);
   EXPECT_EQ(t.level_colors, s.level_colors);
+  EXPECT_EQ(t.finest_split, s.finest_split);
+  // the finest triangles follow finest_split: quad 0 along q1-q3, quad 1 along q0-q2
+  const auto tri = level_triangles(t, 2, t.levels[2].points);
+  const auto& q0 = t.levels[2].faces[0];
+  const auto& q1 = t.levels[2].faces[1];
+  EXPECT_EQ(tri[0], (std::array<int, 3>{q0[0], q0[1], q0[3]}));
+  EXPECT_EQ(tri[1], (std::array<int, 3>{q0[1], q0[2], q0[3]}));
+  EXPECT_EQ(tri[2], (std::array<int, 3>{q1[0], q1[1], q1[2]}));
+  EXPECT_EQ(tri[3], (std::array<int, 3>{q1[0], q1[2], q1[3]}));
+  // a diagonal other than 0 or 1 is damage
+  {
+    MultiresSurface bad = s;
+    bad.finest_split[5] = 7;
+    write_pmr(bad, pmr);
+    try {
+      read_pmr(pmr);
+      FAIL();
+    } catch (const IoError& e) {
+      EXPECT_NE(std::string(e.what()).find("finest quad 5 has diagonal 7"), std::string::npos) << e.what();
+    }
+    write_pmr(s, pmr);
+  }
   // damaged files are rejected with the file name
   std::string bytes = slurp(pmr);
   { std::ofstream(pmr, std::ios::binary) << bytes.substr(0, bytes.size() / 2); }

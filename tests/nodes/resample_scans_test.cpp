@@ -1,4 +1,5 @@
-// Issue 5 on a real CAD scan: fandisk with detected features through the whole shape path.
+// Issue 5 on real scans through the whole shape path: fandisk with detected features, and the
+// open bust. For fandisk:
 // "Sharp edges stay sharp": the feature curves that separate regions become infinitely sharp
 // creases of the hierarchy, every finest crease edge runs along input feature edges, and the
 // finest creases cover those feature curves. The symmetric Hausdorff distance (10^6 samples per
@@ -23,6 +24,30 @@ double point_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
   const double l2 = ab.sqrnorm();
   const double t = l2 > 0 ? std::clamp(OpenMesh::dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
   return (p - (a + ab * t)).norm();
+}
+
+// distance from q to the nearest of the segments
+double to_segments(const Vec3& q, const std::vector<std::array<Vec3, 2>>& segs) {
+  double d = 1e300;
+  for (const auto& s : segs) d = std::min(d, point_segment(q, s[0], s[1]));
+  return d;
+}
+
+// a finest polyline whose vertices lie (within `worst`) on a reference polyline is a chord of
+// it: as long, within the chords' shortening
+void expect_chords(double worst, double length, double reference_length, double diag, const char* what) {
+  EXPECT_LT(worst, 1e-9 * diag) << what;
+  EXPECT_LE(length, reference_length * (1 + 1e-9)) << what;
+  EXPECT_GT(length, 0.99 * reference_length) << what;
+}
+
+// the finest level's own triangles against the input, 10^6 samples per direction (as
+// graphs/table1.yaml measures it)
+HausdorffResult finest_hausdorff(const TriangleSoup& input, const MultiresSurface& s) {
+  HausdorffParams hp;
+  hp.samples = 1000000;
+  const auto& fin = s.levels.back();
+  return hausdorff(input, TriangleSoup{fin.points, level_triangles(s, int(s.levels.size()) - 1, fin.points)}, hp);
 }
 
 TEST(ResampleScans, FandiskSharpEdgesStaySharp) {
@@ -60,28 +85,63 @@ TEST(ResampleScans, FandiskSharpEdgesStaySharp) {
   for (const auto& c : fine_creases) {
     const Vec3 p0 = fin.points[c[0]], p1 = fin.points[c[1]];
     crease_length += (p1 - p0).norm();
-    for (const Vec3& q : {p0, p1}) {
-      double d = 1e300;
-      for (const auto& s : cut_features) d = std::min(d, point_segment(q, s[0], s[1]));
-      worst = std::max(worst, d);
-    }
+    for (const Vec3& q : {p0, p1}) worst = std::max(worst, to_segments(q, cut_features));
   }
-  EXPECT_LT(worst, 1e-9 * diag) << "a finest crease vertex is off the feature curves";
   // and they cover them: the finest crease polylines are chords of the feature polylines
-  EXPECT_LE(crease_length, cut_length * (1 + 1e-9));
-  EXPECT_GT(crease_length, 0.99 * cut_length);
+  expect_chords(worst, crease_length, cut_length, diag, "the finest creases against the feature curves");
 
-  HausdorffParams hp;
-  hp.samples = 1000000;
-  const auto hd = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
+  const auto hd = finest_hausdorff(a, r.surface);
   std::printf("fandisk (20 deg features) L=4: %zu coarse faces, %zu M_H0 quads, %zu sharp M_H0 edges, "
               "Hausdorff max %.4f %% of the bbox diagonal (issue target 0.05 %%), mean %.5f %%\n",
               coarse.faces.size(), quads.faces.size(), quads.creases.size(), 100 * hd.max / hd.diag_a,
               100 * hd.mean / hd.diag_a);
-  // measured 0.0484 % (session 4: angle chart polygons, the R4 size rule and convex_tol_edges
-  // 0.5 of cleanup, non-convex quads split through their reflex corner; it was 0.085 %); the
-  // default 45 deg features leave a 42 deg crease to the finest level and give ~0.25 %.
+  // measured 0.028 % (session 7; 0.048 % in session 4, 0.085 % before); the default 45 deg
+  // features leave a 42 deg crease to the finest level (0.075 %).
   EXPECT_LT(hd.max / hd.diag_a, 0.0005) << "issue 5: fandisk with detected features, Hausdorff at most 0.05 %";
+}
+
+// The open bust through the shape path as graphs/shape.yaml runs it (45 deg features, L = 4):
+// its open boundary stays the finest level's boundary (every finest boundary vertex on an input
+// boundary edge, the boundary as long as the input's within its chords), and the symmetric
+// Hausdorff distance (10^6 samples per direction, the finest level's own triangles) meets the
+// issue's 0.05 % of the bbox diagonal.
+TEST(ResampleScans, OpenBustKeepsItsBoundaryWithinTheIssueBound) {
+  const auto& d = testing::shape_domain("demosthenes_lowres.obj", 45);
+  const TriMesh& mesh = d.mesh;
+  ResampleParams p;
+  p.levels = 4;
+  const auto r = testing::resample_domain(d, p);
+  std::vector<std::array<Vec3, 2>> border;
+  double border_length = 0;
+  for (auto e : mesh.mesh.edges())
+    if (mesh.mesh.is_boundary(e)) {
+      const auto h = mesh.mesh.halfedge_handle(e, 0);
+      border.push_back({mesh.mesh.point(mesh.mesh.from_vertex_handle(h)), mesh.mesh.point(mesh.mesh.to_vertex_handle(h))});
+      border_length += (border.back()[1] - border.back()[0]).norm();
+    }
+  ASSERT_FALSE(border.empty());
+  const TriangleSoup a = soup_from_mesh(mesh.mesh);
+  const double diag = referenced_bbox(a).diagonal();
+  double worst = 0, fine_length = 0;
+  int nb = 0;
+  for (auto e : r.finest.mesh.edges()) {
+    if (!r.finest.mesh.is_boundary(e)) continue;
+    const auto h = r.finest.mesh.halfedge_handle(e, 0);
+    const Vec3 p0 = r.finest.mesh.point(r.finest.mesh.from_vertex_handle(h)), p1 = r.finest.mesh.point(r.finest.mesh.to_vertex_handle(h));
+    fine_length += (p1 - p0).norm();
+    ++nb;
+    worst = std::max(worst, to_segments(p0, border));
+  }
+  EXPECT_GT(nb, 0);
+  expect_chords(worst, fine_length, border_length, diag, "the finest boundary against the input's");
+
+  const auto hd = finest_hausdorff(a, r.surface);
+  std::printf("open bust L=4: %zu coarse faces, %zu M_H0 quads, %d finest boundary edges, Hausdorff max %.4f %% of the "
+              "bbox diagonal (issue target 0.05 %%), mean %.5f %%\n",
+              d.coarse.faces.size(), d.quads.faces.size(), nb, 100 * hd.max / hd.diag_a, 100 * hd.mean / hd.diag_a);
+  // measured 0.040 % (session 7: rings in deep coarse faces, finest diagonals nearer the input;
+  // 0.076 % before)
+  EXPECT_LT(hd.max / hd.diag_a, 0.0005) << "issue 5: the open bust, Hausdorff at most 0.05 %";
 }
 
 }  // namespace

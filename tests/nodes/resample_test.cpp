@@ -357,6 +357,59 @@ TEST(Resample, FanAndRingSplitsOfARoundManySidedFaceShortenTheFinestEdges) {
   EXPECT_LT(err[2], err[1]);
 }
 
+// Known answer for the finest diagonals: an input ridge along the long diagonals of a
+// parallelogram grid (an input crease under any feature angle, z = -0.2 |distance to the ridge
+// line|, the input triangulated along it). Quads over the grid cells, corners on the input:
+// split_quads takes every cell's shorter diagonal, which cuts across the ridge in the cells on
+// it; choose_diagonals flips exactly those n cells (the others are planar) and the triangles
+// then lie on the input.
+TEST(Resample, FinestDiagonalsFollowAnUnmarkedRidge) {
+  const int n = 10;
+  const Vec3 u(0.2, 0, 0), v(0.06, 0.2, 0);  // cell diagonals u + v (long), v - u (short)
+  const Vec3 dir = (u + v).normalized();
+  std::vector<Vec3> pts;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      Vec3 p = u * i + v * j;
+      const Vec3 off = p - dir * OpenMesh::dot(p, dir);
+      p[2] = -0.2 * off.norm();
+      pts.push_back(p);
+    }
+  std::vector<std::array<int, 3>> tris;
+  std::vector<std::array<int, 4>> quads;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 2, e = a + n + 1;
+      tris.push_back({a, b, c});  // along the long diagonal a-c, which the ridge follows
+      tris.push_back({a, c, e});
+      quads.push_back({a, b, c, e});
+    }
+  const TriangleSoup input{pts, tris};
+  const ClosestPointIndex cpi(input);
+  const auto plain = split_quads(quads, pts);
+  for (std::size_t f = 0; f < quads.size(); ++f) ASSERT_EQ(plain[2 * f][2], quads[f][3]) << "not the short diagonal";
+  const auto split = choose_diagonals(quads, pts, std::vector<int>(pts.size(), -1), cpi, 1e-9);
+  ASSERT_EQ(split.size(), quads.size());
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) EXPECT_EQ(int(split[j * n + i]), i == j ? 0 : 1) << i << " " << j;
+  // with them the quads' triangles lie on the input; with the shorter diagonals they cut the ridge
+  auto worst = [&](bool chosen) {
+    double m = 0;
+    for (std::size_t f = 0; f < quads.size(); ++f) {
+      const auto& q = quads[f];
+      const bool d02 = chosen ? split[f] == 0 : plain[2 * f][2] == q[2];
+      const Vec3 mid = d02 ? (pts[q[0]] + pts[q[2]]) * 0.5 : (pts[q[1]] + pts[q[3]]) * 0.5;
+      m = std::max(m, cpi.distance(mid));
+    }
+    return m;
+  };
+  EXPECT_LT(worst(true), 1e-12);
+  EXPECT_GT(worst(false), 0.005);
+  // a bend below the tolerance keeps split_quads' choice
+  const auto kept = choose_diagonals(quads, pts, std::vector<int>(pts.size(), -1), cpi, 1.0);
+  for (std::size_t f = 0; f < quads.size(); ++f) EXPECT_EQ(int(kept[f]), 1) << f;
+}
+
 // Texture coordinates of the input ride along to every level: with UVs that are a linear
 // function of the position (u, v) = (x + 2, 3 y), the barycentric UV at each finest vertex's
 // input location is exactly that function of the finest vertex itself, on seams and corners too.
