@@ -410,6 +410,27 @@ TEST(Resample, FinestDiagonalsFollowAnUnmarkedRidge) {
   for (std::size_t f = 0; f < quads.size(); ++f) EXPECT_EQ(int(kept[f]), 1) << f;
 }
 
+// On a scan through the shape path the diagonal choice flips some finest quads, and the same
+// ones on 1 and 2 threads.
+TEST(Resample, FinestDiagonalsOnAScanAreThreadIndependent) {
+  const auto& d = testing::shape_domain("bunny_small.obj");
+  ResampleParams p;
+  p.levels = 3;
+  p.threads = 1;
+  const auto one = testing::resample_domain(d, p);
+  p.threads = 2;
+  const auto two = testing::resample_domain(d, p);
+  const auto& fin = one.surface.levels.back();
+  ASSERT_EQ(one.surface.finest_split.size(), fin.faces.size());
+  EXPECT_EQ(one.surface.finest_split, two.surface.finest_split);
+  const auto plain = split_quads(fin.faces, fin.points);
+  int flipped = 0;
+  for (std::size_t f = 0; f < fin.faces.size(); ++f)
+    flipped += (one.surface.finest_split[f] == 0) != (plain[2 * f][0] == fin.faces[f][0] && plain[2 * f][2] == fin.faces[f][2]);
+  std::printf("bunny_small L=3: %d of %zu finest quads split along their other diagonal\n", flipped, fin.faces.size());
+  EXPECT_GT(flipped, 0);
+}
+
 // Texture coordinates of the input ride along to every level: with UVs that are a linear
 // function of the position (u, v) = (x + 2, 3 y), the barycentric UV at each finest vertex's
 // input location is exactly that function of the finest vertex itself, on seams and corners too.
