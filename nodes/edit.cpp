@@ -62,7 +62,7 @@ EditResult edit_surface(const MultiresSurface& s, const EditParams& p) {
 
   const CatmarkHierarchy h = hierarchy_of(s);
   EditResult r;
-  r.before = level_trimesh(s, nl - 1);
+  level_trimesh(s, nl - 1, r.before);
   r.surface = s;
   auto& pts = r.surface.levels[p.level].points;
   const std::vector<Vec3> normals = p.normal_offset != 0 ? vertex_normals(lv) : std::vector<Vec3>();
@@ -81,7 +81,7 @@ EditResult edit_surface(const MultiresSurface& s, const EditParams& p) {
       if (w[v] != 0) r.surface.details[p.level][v] = fr[v].to_local(pts[v] - smooth[v]);
   }
   synthesize(h, r.surface, p.level);
-  r.after = level_trimesh(r.surface, nl - 1);
+  level_trimesh(r.surface, nl - 1, r.after);
   return r;
 }
 
@@ -137,14 +137,16 @@ NodeSpec make_edit_spec() {
       p.radius = ps.get_real("radius");
     }
     p.threads = int(ps.get_int("threads"));
-    auto r = edit_surface(in.get<MultiresSurface>("surface"), p);
+    // kept whole: the meshes point into it (moving a TriMesh out would copy its OpenMesh mesh)
+    auto held = std::make_shared<EditResult>(edit_surface(in.get<MultiresSurface>("surface"), p));
+    auto& r = *held;
     double moved = 0;
     for (std::size_t v = 0; v < r.before.num_vertices(); ++v)
       moved = std::max(moved, (r.before.point(int(v)) - r.after.point(int(v))).norm());
     ctx.log("largest finest-level displacement " + std::to_string(moved));
     return {{"surface", std::make_shared<MultiresSurface>(std::move(r.surface))},
-            {"before", std::make_shared<TriMesh>(std::move(r.before))},
-            {"after", std::make_shared<TriMesh>(std::move(r.after))}};
+            {"before", std::shared_ptr<const TriMesh>(held, &held->before)},
+            {"after", std::shared_ptr<const TriMesh>(held, &held->after)}};
   };
   return s;
 }

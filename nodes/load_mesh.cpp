@@ -36,7 +36,9 @@ NodeSpec make_load_mesh_spec() {
     o.remove_unreferenced = ps.get_bool("remove_unreferenced");
     if (auto* t = in.get_opt<FileValue>("texture")) o.texture = t->path.string();
     const auto& file = in.get<FileValue>("path");
-    auto loaded = load_mesh_file(file.path.string(), o);
+    // kept whole: the output points into it (moving the TriMesh out would copy its OpenMesh mesh)
+    auto held = std::make_shared<LoadedMesh>(load_mesh_file(file.path.string(), o));
+    auto& loaded = *held;
     for (auto& w : loaded.warnings) ctx.log(loaded.mesh.source_name + ": " + w);
     if (o.repair) ctx.log(loaded.mesh.source_name + ": repair: " + loaded.repairs.summary());
     ctx.log(loaded.mesh.source_name + ": " + std::to_string(loaded.mesh.num_vertices()) + " vertices, " +
@@ -44,7 +46,7 @@ NodeSpec make_load_mesh_spec() {
             (loaded.mesh.corner_uvs.empty() ? "" : ", UVs") +
             (loaded.mesh.vertex_colors.empty() ? "" : ", vertex colors") +
             (loaded.mesh.texture.width ? ", texture " + loaded.mesh.texture_name : ""));
-    return {{"mesh", std::make_shared<TriMesh>(std::move(loaded.mesh))}};
+    return {{"mesh", std::shared_ptr<const TriMesh>(held, &held->mesh)}};
   };
   return s;
 }

@@ -931,8 +931,16 @@ std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const
 }
 
 TriMesh level_trimesh(const MultiresSurface& s, int level) {
+  TriMesh t;  // returned without a copy (an OpenMesh mesh has no move: assignment copies it)
+  level_trimesh(s, level, t);
+  return t;
+}
+
+void level_trimesh(const MultiresSurface& s, int level, TriMesh& t) {
   const auto& lv = s.levels.at(level);
-  TriMesh t;
+  t.mesh.clear();
+  t.vertex_colors.clear();
+  t.corner_uvs.clear();
   t.mesh.reserve(lv.points.size(), 3 * lv.faces.size() + lv.points.size(), 2 * lv.faces.size());
   for (const auto& p : lv.points) t.mesh.add_vertex(p);
   for (const auto& tri : level_triangles(s, level, lv.points)) {
@@ -952,7 +960,6 @@ TriMesh level_trimesh(const MultiresSurface& s, int level) {
       for (int v : t.face_vertices(f)) t.corner_uvs.push_back(s.level_uvs[level][v]);
   }
   t.source_name = "multires level " + std::to_string(level);
-  return t;
 }
 
 ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMesh& coarse, const QuadMesh& quads,
@@ -1175,7 +1182,7 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
     }
     r.surface.finest_colors = finest_colors;
   }
-  r.finest = level_trimesh(r.surface, last);
+  level_trimesh(r.surface, last, r.finest);
   r.finest.source_name = mesh.source_name;
   if (uvs) r.finest.texture = mesh.texture, r.finest.texture_name = mesh.texture_name;
   return r;
@@ -1246,13 +1253,15 @@ NodeSpec make_resample_spec() {
                 : poly == "ellipse" ? ChartPolygon::Ellipse
                 : poly == "angles"  ? ChartPolygon::Angles
                                     : ChartPolygon::ArcLength;
-    auto r = resample(in.get<TriMesh>("mesh"), in.get<Partition>("partition"), in.get<PolyMesh>("coarse"),
-                      in.get<QuadMesh>("quads"), p);
-    ctx.log(std::to_string(r.surface.levels.size()) + " levels, finest " +
-            std::to_string(r.surface.levels.back().points.size()) + " vertices / " +
-            std::to_string(r.surface.levels.back().faces.size()) + " quads");
-    auto surface = std::make_shared<MultiresSurface>(std::move(r.surface));
-    auto finest = std::make_shared<TriMesh>(std::move(r.finest));
+    // the result stays where resample built it: `finest` points into it (an OpenMesh mesh has
+    // no move, so moving the TriMesh out would copy it)
+    auto r = std::make_shared<ResampleResult>(resample(in.get<TriMesh>("mesh"), in.get<Partition>("partition"),
+                                                       in.get<PolyMesh>("coarse"), in.get<QuadMesh>("quads"), p));
+    ctx.log(std::to_string(r->surface.levels.size()) + " levels, finest " +
+            std::to_string(r->surface.levels.back().points.size()) + " vertices / " +
+            std::to_string(r->surface.levels.back().faces.size()) + " quads");
+    auto surface = std::make_shared<MultiresSurface>(std::move(r->surface));
+    std::shared_ptr<const TriMesh> finest(r, &r->finest);
     return {{"surface", surface}, {"finest", finest}};
   };
   return s;

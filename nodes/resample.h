@@ -61,5 +61,8 @@ std::vector<std::uint8_t> choose_diagonals(const std::vector<std::array<int, 4>>
 //! finest_split, the others along their shorter diagonals), with the level's colors when the
 //! surface has them.
 TriMesh level_trimesh(const MultiresSurface& s, int level);
+//! the same into `out` (replacing its mesh, colors and UVs): an OpenMesh mesh cannot be moved,
+//! so assigning a returned TriMesh copies it
+void level_trimesh(const MultiresSurface& s, int level, TriMesh& out);
 
 }  // namespace patina
