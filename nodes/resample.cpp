@@ -735,7 +735,6 @@ std::vector<std::uint8_t> choose_diagonals(const std::vector<std::array<int, 4>>
   return split;
 }
 
-
 std::vector<std::array<Vec2, 4>> layout_quads_in_charts(const PolyMesh& c, const QuadMesh& q, ChartPolygon polygon) {
   const int nf = int(q.faces.size());
   if (int(q.face_coarse.size()) != nf)
