@@ -662,6 +662,119 @@ int snap_to_creases(const TriMesh& mesh, const std::vector<RegionChart>& charts,
   for (int m : moved) total += m;
   return total;
 }
+
+// Chain vertices: an input vertex inside a coarse edge chain where the input is bent (an edge
+// bent by at least `min_deg` ends there) is a point the finest level's chain polyline cuts
+// off unless a finest vertex sits on it. The nearest finest vertex on the chain (one on a chain
+// edge ending there) moves onto it, on both sides of the chain at once, if the quads around it
+// stay strictly convex in their charts and get no farther from the input. Serial, most bent
+// first. Returns the number of moved vertices.
+int snap_chain_vertices(const TriMesh& mesh, const std::vector<RegionChart>& charts,
+                        const std::vector<std::array<int, 4>>& faces, const std::vector<int>& face_chart,
+                        std::vector<std::array<Vec2, 4>>& corner_uv, const std::vector<char>& on_border,
+                        const VertexQuads& vq, const ClosestPointIndex& cpi, double min_deg,
+                        std::vector<Vec2>& vuv, std::vector<SurfacePoint>& where, std::vector<Vec3>& pos) {
+  const double min_cos = std::cos(min_deg * M_PI / 180.0);
+  const int nin = int(mesh.num_vertices());
+  std::vector<double> bend(nin, 0.0);  // per input vertex: the largest 1 - cos of its edges' bends
+  for (auto e : mesh.mesh.edges()) {
+    if (mesh.mesh.is_boundary(e)) continue;
+    const auto h = mesh.mesh.halfedge_handle(e, 0);
+    const auto f0 = mesh.mesh.face_handle(h), f1 = mesh.mesh.face_handle(mesh.mesh.opposite_halfedge_handle(h));
+    const double cs = OpenMesh::dot(mesh.mesh.normal(f0), mesh.mesh.normal(f1));
+    if (cs > min_cos) continue;
+    for (auto v : {mesh.mesh.from_vertex_handle(h), mesh.mesh.to_vertex_handle(h)})
+      bend[v.idx()] = std::max(bend[v.idx()], 1 - cs);
+  }
+  // per chart, where each interior chain vertex sits in the chart
+  std::vector<std::map<int, Vec2>> chain_uv(charts.size());
+  std::vector<std::pair<double, int>> targets;
+  for (std::size_t c = 0; c < charts.size(); ++c) {
+    const RegionChart& ch = charts[c];
+    for (int i = 0; i < int(ch.side_chain.size()); ++i) {
+      const auto& chain = ch.side_chain[i];
+      const Vec2 a = ch.corners[i], b = ch.corners[(i + 1) % ch.corners.size()];
+      for (std::size_t j = 1; j + 1 < chain.size(); ++j) {
+        // a vertex on two sides of one chart (a region along both sides of a chain) has two
+        // chart positions there: it is left alone (NaN)
+        const auto [it, fresh] = chain_uv[c].emplace(chain[j], a + (b - a) * ch.side_t[i][j]);
+        if (!fresh) it->second = Vec2(std::nan(""), std::nan(""));
+        if (bend[chain[j]] > 0) targets.emplace_back(-bend[chain[j]], chain[j]);
+      }
+    }
+  }
+  std::sort(targets.begin(), targets.end());
+  targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
+  // finest chain vertices by the chain vertices their chain edge ends at
+  std::map<int, std::vector<int>> on_chain_edge;
+  for (int v = 0; v < int(where.size()); ++v) {
+    if (!on_border[v] || where[v].tri >= 0) continue;
+    const auto& sp = where[v];
+    if (sp.b[0] > 0 && sp.b[1] > 0) on_chain_edge[sp.v[0]].push_back(v), on_chain_edge[sp.v[1]].push_back(v);
+  }
+  std::vector<char> taken(where.size(), 0);
+  auto uv_of = [&](int f, int j) {
+    const int v = faces[f][j];
+    return on_border[v] ? corner_uv[f][j] : vuv[v];
+  };
+  int count = 0;
+  for (const auto& [negb, k] : targets) {
+    auto it = on_chain_edge.find(k);
+    if (it == on_chain_edge.end()) continue;
+    std::vector<std::pair<double, int>> cand;
+    for (int v : it->second) cand.emplace_back((pos[v] - mesh.point(k)).norm(), v);
+    std::sort(cand.begin(), cand.end());
+    for (std::size_t n = 0; n < cand.size() && n < 2; ++n) {
+      const int v = cand[n].second;
+      if (taken[v]) continue;
+      // the new chart position of v in each of its quads' charts
+      bool ok = true;
+      std::vector<std::pair<int, Vec2>> new_uv;  // (quad * 4 + corner, uv)
+      for (int q = vq.start[v]; q < vq.start[v + 1] && ok; ++q) {
+        const int f = vq.inc[q] / 4;
+        const auto u = chain_uv[face_chart[f]].find(k);
+        ok = u != chain_uv[face_chart[f]].end() && std::isfinite(u->second[0]);
+        if (ok) new_uv.emplace_back(vq.inc[q], u->second);
+      }
+      if (!ok || new_uv.empty()) continue;
+      // strictly convex quads in their charts after the move
+      for (const auto& [fj, u] : new_uv) {
+        const int f = fj / 4;
+        std::array<Vec2, 4> p;
+        for (int j = 0; j < 4; ++j) p[j] = j == fj % 4 ? u : uv_of(f, j);
+        double a0 = 0;
+        for (int j = 0; j < 4; ++j) a0 += cross2(p[j], p[(j + 1) % 4]);
+        const double sign = a0 > 0 ? 1.0 : -1.0;
+        for (int j = 0; j < 4 && ok; ++j)
+          ok = sign * cross2(p[(j + 1) % 4] - p[j], p[(j + 2) % 4] - p[(j + 1) % 4]) > 1e-3 * std::fabs(a0);
+        if (!ok) break;
+      }
+      if (!ok) continue;
+      // no quad farther from the input
+      double before = 0, after = 0;
+      for (int q = vq.start[v]; q < vq.start[v + 1]; ++q)
+        before = std::max(before, surface_deviation(faces[vq.inc[q] / 4], pos, cpi, -1, 1e300));
+      const Vec3 p0 = pos[v];
+      pos[v] = mesh.point(k);
+      for (int q = vq.start[v]; q < vq.start[v + 1] && after <= before; ++q)
+        after = std::max(after, surface_deviation(faces[vq.inc[q] / 4], pos, cpi, -1, before));
+      if (after > before) {
+        pos[v] = p0;
+        continue;
+      }
+      for (const auto& [fj, u] : new_uv) corner_uv[fj / 4][fj % 4] = u;
+      vuv[v] = new_uv.front().second;
+      SurfacePoint sp;
+      sp.v = {k, k, k};
+      sp.b = Vec3(1, 0, 0);
+      where[v] = sp;
+      taken[v] = 1;
+      ++count;
+      break;
+    }
+  }
+  return count;
+}
 }  // namespace
 
 // Each finest quad's triangles: split_quads' choice (the shorter diagonal, or the one a
@@ -1097,6 +1210,9 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
     if (p.snap_creases > 0)
       snap_to_creases(mesh, charts, locators, finest_faces, face_chart, corner_uv, on_border, vq, normals, cpi(),
                       p.snap_creases, vuv, where, finest);
+    if (p.snap_creases > 0 && p.snap_chains)
+      snap_chain_vertices(mesh, charts, finest_faces, face_chart, corner_uv, on_border, vq, cpi(), p.snap_creases, vuv,
+                          where, finest);
   }
   std::vector<std::uint8_t> finest_split;
   if (p.diagonals) {
@@ -1195,7 +1311,7 @@ NodeSpec make_resample_spec() {
   const ResampleParams d;
   NodeSpec s;
   s.type = "resample";
-  s.version = 11;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8; 6: angle polygons, non-convex quad split; 7: snap_creases 10; 8: no snapping in folded quads; 9: arc-length midpoints, snapping guarded by surface distance; 10: Tutte layout of fan faces; 11: finest diagonals nearer the input, CG tolerance 1e-6
+  s.version = 12;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8; 6: angle polygons, non-convex quad split; 7: snap_creases 10; 8: no snapping in folded quads; 9: arc-length midpoints, snapping guarded by surface distance; 10: Tutte layout of fan faces; 11: finest diagonals nearer the input, CG tolerance 1e-6; 12: chain vertices snapped
   s.doc = "Catmull-Clark multiresolution surface over M_H0: regions parameterized over their coarse polygons, "
           "finest level placed on the input, analysis into levels + detail vectors";
   s.inputs = {{"mesh", "TriMesh", "the input surface (its vertex colors and texture coordinates are carried to every level)"},
@@ -1220,6 +1336,9 @@ NodeSpec make_resample_spec() {
               ParamSpec::boolean("diagonals", d.diagonals,
                                  "split each bent finest quad into triangles along the diagonal that lies nearer the input "
                                  "(kept in the surface; false = the shorter diagonal)"),
+              ParamSpec::boolean("snap_chains", d.snap_chains,
+                                 "with snap_creases: where an input edge bent by that much ends inside a coarse edge chain, "
+                                 "the nearest finest vertex on the chain moves onto that input vertex"),
               ParamSpec::real("snap_creases", d.snap_creases, 0.0, 90.0,
                               "input edges bent by at least this many degrees pull the nearer endpoint of each finest edge "
                               "crossing them onto the crossing (0 = off)"),
@@ -1243,6 +1362,7 @@ NodeSpec make_resample_spec() {
     p.balance = int(ps.get_int("balance"));
     p.snap_creases = ps.get_real("snap_creases");
     p.diagonals = ps.get_bool("diagonals");
+    p.snap_chains = ps.get_bool("snap_chains");
     p.untangle = int(ps.get_int("untangle"));
     p.untangle_reach = ps.get_real("untangle_reach");
     p.stretch = int(ps.get_int("stretch"));

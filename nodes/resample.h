@@ -33,6 +33,7 @@ struct ResampleParams {
   int relax = 0;   // Gauss-Seidel sweeps relaxing the finest vertices in their charts, [0, 1000]
   int balance = 0;  // Gauss-Seidel sweeps evening out the M_H0 quads' surface areas in their charts, [0, 1000]
   bool diagonals = true;  // split each bent finest quad along the diagonal nearer the input (false: the shorter one)
+  bool snap_chains = true;  // with snap_creases: bent input vertices inside coarse edge chains get a finest vertex
   double snap_creases = 10;  // input edges bent by at least this many degrees pull a finest vertex onto each crossing (0 = off), [0, 90]
   int threads = 0;                                      // 0 = all cores; does not change results
 };

@@ -139,8 +139,8 @@ TEST(ResampleScans, OpenBustKeepsItsBoundaryWithinTheIssueBound) {
   std::printf("open bust L=4: %zu coarse faces, %zu M_H0 quads, %d finest boundary edges, Hausdorff max %.4f %% of the "
               "bbox diagonal (issue target 0.05 %%), mean %.5f %%\n",
               d.coarse.faces.size(), d.quads.faces.size(), nb, 100 * hd.max / hd.diag_a, 100 * hd.mean / hd.diag_a);
-  // measured 0.040 % (session 7: rings in deep coarse faces, finest diagonals nearer the input;
-  // 0.076 % before)
+  // measured 0.038 % (session 7: rings in deep coarse faces, finest diagonals nearer the input,
+  // chain vertices; 0.076 % before)
   EXPECT_LT(hd.max / hd.diag_a, 0.0005) << "issue 5: the open bust, Hausdorff at most 0.05 %";
 }
 

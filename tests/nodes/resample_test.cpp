@@ -431,6 +431,48 @@ TEST(Resample, FinestDiagonalsOnAScanAreThreadIndependent) {
   EXPECT_GT(flipped, 0);
 }
 
+// A ridge of 32 degrees across an open disk (z = -0.2 |x - y|) ends at two input vertices on
+// the disk's boundary, inside its boundary chains. The finest boundary is spread along the
+// chains by arc length, so it cuts the ridge's ends off; `snap_chains` moves the nearest finest
+// chain vertex onto each, and the finest level then passes through both.
+TEST(Resample, ChainVerticesWhereARidgeEndsGetAFinestVertex) {
+  const int n = 24;
+  std::vector<Vec3> pts;
+  std::vector<std::array<int, 3>> tris;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {  // the square grid squeezed onto the unit disk, as wavy_disk
+      const double u = -1 + 2.0 * i / n, w = -1 + 2.0 * j / n;
+      const double x = u * std::sqrt(1 - w * w / 2), y = w * std::sqrt(1 - u * u / 2);
+      pts.emplace_back(x, y, -0.2 * std::fabs(x - y));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 2, e = a + n + 1;
+      tris.push_back({a, b, c});  // a-c runs along x = y: the ridge
+      tris.push_back({a, c, e});
+    }
+  auto d = testing::single_region(testing::trimesh_from(pts, tris), {0.1, 0.35, 0.6, 0.85});
+  const std::array<int, 2> ends{0, (n + 1) * (n + 1) - 1};  // the ridge's ends, (-1, -1) and (1, 1) squeezed
+  double gap[2];
+  for (int on = 0; on < 2; ++on) {
+    ResampleParams p;
+    p.levels = 4;
+    p.snap_chains = on == 1;
+    const auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
+    EXPECT_LT(testing::one_sided_distance(r.finest, d.mesh, false), 1e-9 * diag(d.mesh));
+    const auto& fin = r.surface.levels.back();
+    const TriangleSoup out{fin.points, level_triangles(r.surface, int(r.surface.levels.size()) - 1, fin.points)};
+    const ClosestPointIndex cpi(out);
+    gap[on] = 0;
+    for (int k : ends) gap[on] = std::max(gap[on], cpi.distance(d.mesh.point(k)));
+  }
+  std::printf("ridge ends on the boundary chains, L=4: farthest from the finest level %.3g (spread by arc length) -> "
+              "%.3g (chain vertices snapped)\n",
+              gap[0], gap[1]);
+  EXPECT_GT(gap[0], 1e-4);
+  EXPECT_LT(gap[1], 1e-12);
+}
+
 // Texture coordinates of the input ride along to every level: with UVs that are a linear
 // function of the position (u, v) = (x + 2, 3 y), the barycentric UV at each finest vertex's
 // input location is exactly that function of the finest vertex itself, on seams and corners too.
