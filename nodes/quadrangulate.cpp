@@ -284,13 +284,10 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
         const int a = spokes[j], b = spokes[(j + 1) % r] + (spokes[(j + 1) % r] <= a ? m : 0);
         for (int i = a; i <= b; ++i) sec.push_back(poly[i % m]);
         sec.push_back(iref(j + 1));
-        if (sec.size() == 4) sector_parts[j] = {sec};
-        else {
-          try {
-            sector_parts[j] = greedy(sec, false);
-          } catch (const InvalidInput&) {
-            ok = false;
-          }
+        try {
+          sector_parts[j] = greedy(sec, false);  // a sector of one side is already a quad
+        } catch (const InvalidInput&) {
+          ok = false;
         }
       }
       steiner.resize(steiner.size() - r);

@@ -26,6 +26,22 @@ EdgeKey key(int a, int b) { return {std::min(a, b), std::max(a, b)}; }
 
 double cross2(const Vec2& a, const Vec2& b) { return a[0] * b[1] - a[1] * b[0]; }
 
+// twice the signed chart area of quad p
+double area2(const std::array<Vec2, 4>& p) {
+  double a = 0;
+  for (int j = 0; j < 4; ++j) a += cross2(p[j], p[(j + 1) % 4]);
+  return a;
+}
+
+// quad p (a moved corner's quad) strictly convex in the chart and turning the way it did before
+// the move (`area0`: twice its signed area then): every corner's turn above 1e-3 of |area0|
+bool strictly_convex(const std::array<Vec2, 4>& p, double area0) {
+  const double sign = area0 > 0 ? 1.0 : -1.0;
+  for (int j = 0; j < 4; ++j)
+    if (!(sign * cross2(p[(j + 1) % 4] - p[j], p[(j + 2) % 4] - p[(j + 1) % 4]) > 1e-3 * std::fabs(area0))) return false;
+  return true;
+}
+
 // The unit input normal at a surface point: barycentric blend of the area-weighted vertex
 // normals of the input (untangle's and snap_to_creases' fold measure).
 struct InputNormals {
@@ -494,19 +510,12 @@ int snap_to_creases(const TriMesh& mesh, const std::vector<RegionChart>& charts,
     const int v = faces[f][j];
     return v == moved ? to : on_border[v] ? corner_uv[f][j] : vuv[v];
   };
-  auto area2 = [&](int f, int moved, const Vec2& to) {
-    double a = 0;
-    for (int j = 0; j < 4; ++j) a += cross2(uv_at(f, j, moved, to), uv_at(f, (j + 1) % 4, moved, to));
-    return a;
-  };
   auto convex_after = [&](int v, const Vec2& to) {
     for (int k = vq.start[v]; k < vq.start[v + 1]; ++k) {
       const int f = vq.inc[k] / 4;
-      const double a0 = area2(f, -1, to), sign = a0 > 0 ? 1.0 : -1.0;
-      for (int j = 0; j < 4; ++j) {
-        const Vec2 p0 = uv_at(f, j, v, to), p1 = uv_at(f, (j + 1) % 4, v, to), p2 = uv_at(f, (j + 2) % 4, v, to);
-        if (!(sign * cross2(p1 - p0, p2 - p1) > 1e-3 * std::fabs(a0))) return false;
-      }
+      std::array<Vec2, 4> before, after;
+      for (int j = 0; j < 4; ++j) before[j] = uv_at(f, j, -1, to), after[j] = uv_at(f, j, v, to);
+      if (!strictly_convex(after, area2(before))) return false;
     }
     return true;
   };
@@ -706,7 +715,7 @@ int snap_chain_vertices(const TriMesh& mesh, const std::vector<RegionChart>& cha
   std::sort(targets.begin(), targets.end());
   targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
   // finest chain vertices by the chain vertices their chain edge ends at
-  std::map<int, std::vector<int>> on_chain_edge;
+  std::vector<std::vector<int>> on_chain_edge(nin);
   for (int v = 0; v < int(where.size()); ++v) {
     if (!on_border[v] || where[v].tri >= 0) continue;
     const auto& sp = where[v];
@@ -719,10 +728,8 @@ int snap_chain_vertices(const TriMesh& mesh, const std::vector<RegionChart>& cha
   };
   int count = 0;
   for (const auto& [negb, k] : targets) {
-    auto it = on_chain_edge.find(k);
-    if (it == on_chain_edge.end()) continue;
     std::vector<std::pair<double, int>> cand;
-    for (int v : it->second) cand.emplace_back((pos[v] - mesh.point(k)).norm(), v);
+    for (int v : on_chain_edge[k]) cand.emplace_back((pos[v] - mesh.point(k)).norm(), v);
     std::sort(cand.begin(), cand.end());
     for (std::size_t n = 0; n < cand.size() && n < 2; ++n) {
       const int v = cand[n].second;
@@ -739,15 +746,9 @@ int snap_chain_vertices(const TriMesh& mesh, const std::vector<RegionChart>& cha
       if (!ok || new_uv.empty()) continue;
       // strictly convex quads in their charts after the move
       for (const auto& [fj, u] : new_uv) {
-        const int f = fj / 4;
-        std::array<Vec2, 4> p;
-        for (int j = 0; j < 4; ++j) p[j] = j == fj % 4 ? u : uv_of(f, j);
-        double a0 = 0;
-        for (int j = 0; j < 4; ++j) a0 += cross2(p[j], p[(j + 1) % 4]);
-        const double sign = a0 > 0 ? 1.0 : -1.0;
-        for (int j = 0; j < 4 && ok; ++j)
-          ok = sign * cross2(p[(j + 1) % 4] - p[j], p[(j + 2) % 4] - p[(j + 1) % 4]) > 1e-3 * std::fabs(a0);
-        if (!ok) break;
+        std::array<Vec2, 4> before, after;
+        for (int j = 0; j < 4; ++j) before[j] = uv_of(fj / 4, j), after[j] = j == fj % 4 ? u : before[j];
+        if (!(ok = strictly_convex(after, area2(after)))) break;
       }
       if (!ok) continue;
       // no quad farther from the input
