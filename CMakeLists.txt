@@ -107,10 +107,16 @@ if(PATINA_BUILD_TESTS)
   include(GoogleTest)
   file(GLOB PATINA_FIXTURE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fixtures/*.cpp)
   add_library(patina_fixtures STATIC ${PATINA_FIXTURE_SOURCES} ${CMAKE_SOURCE_DIR}/tests/fixtures/empty.cpp)
+  # LD_PRELOAD shim for the fault tests: writes under one folder fail as on a full or
+  # read-only file system (tests/fixtures/shim/fail_writes.c)
+  add_library(patina_fail_writes MODULE ${CMAKE_SOURCE_DIR}/tests/fixtures/shim/fail_writes.c)
+  target_link_libraries(patina_fail_writes PRIVATE ${CMAKE_DL_LIBS})
   target_link_libraries(patina_fixtures PUBLIC patina_nodes GTest::gtest)
+  add_dependencies(patina_fixtures patina_fail_writes)
   target_compile_definitions(patina_fixtures PUBLIC
     PATINA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    PATINA_BINARY="$<TARGET_FILE:patina>")
+    PATINA_BINARY="$<TARGET_FILE:patina>"
+    PATINA_FAIL_WRITES_SHIM="$<TARGET_FILE:patina_fail_writes>")
   foreach(suite framework nodes graphs viewer)
     file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${suite}/*_test.cpp)
     foreach(src ${tests})

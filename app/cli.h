@@ -21,6 +21,7 @@ struct CommonOptions {
   bool no_cache = false;
   int threads = 0;
   bool quiet = false;
+  double node_timeout = 0;
 };
 
 void add_common(CLI::App* cmd, CommonOptions& o);

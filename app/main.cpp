@@ -29,6 +29,9 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
   cmd->add_option("--threads", o.threads, "worker threads, 0 = all cores (results do not depend on it)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("-q,--quiet", o.quiet, "no per-node progress on stderr");
+  cmd->add_option("--node-timeout", o.node_timeout,
+                  "stop the run when one node computes longer than this many seconds (0 = no limit)")
+      ->check(CLI::NonNegativeNumber);
 }
 
 fs::path cache_dir_for(const CommonOptions& o) {
@@ -47,6 +50,7 @@ ExecOptions exec_options(const CommonOptions& o) {
   e.threads = o.threads;
   e.progress = !o.quiet;
   e.summary = !o.quiet;
+  e.node_timeout = o.node_timeout;
   return e;
 }
 
@@ -123,6 +127,23 @@ bool needs_viewer(int argc, char** argv) {
     if (cmd == "export" && ends_with(a, ".vtp")) return true;
   }
   return false;
+}
+
+//! The outputs' manifest, renamed into place like the outputs themselves.
+void write_manifest(const fs::path& file, const nlohmann::json& manifest) {
+  fs::path tmp = file;
+  tmp += ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp);
+    out << manifest.dump(2) << "\n";
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw IoError(file.string() + ": cannot write (disk full or no permission?)");
+    }
+  }
+  fs::rename(tmp, file);
 }
 
 }  // namespace
@@ -207,11 +228,16 @@ int main(int argc, char** argv) {
   cache->require_subcommand(1);
   std::string cache_dir = ".patina-cache";
   std::string max_size = "2G";
+  int grace_s = 60;
   for (auto* c : {cache->add_subcommand("ls", "list entries"), cache->add_subcommand("size", "total size"),
                   cache->add_subcommand("clear", "remove every entry"),
                   cache->add_subcommand("gc", "remove stale temporaries and least recently used entries")}) {
     c->add_option("--cache-dir", cache_dir, "cache folder (default: ./.patina-cache)");
-    if (c->get_name() == "gc") c->add_option("--max-size", max_size, "keep at most this much (e.g. 500M, 2G)");
+    if (c->get_name() == "gc") {
+      c->add_option("--max-size", max_size, "keep at most this much (e.g. 500M, 2G)");
+      c->add_option("--grace", grace_s, "keep entries used less than this many seconds ago (default 60)")
+          ->check(CLI::NonNegativeNumber);
+    }
   }
 
   add_viewer_commands(app, registry);
@@ -311,9 +337,12 @@ int main(int argc, char** argv) {
         eo2.summary = false;
         if (!todo_graph.outputs.empty()) {
           RunReport vals = run_o.no_cache ? std::move(rep) : ex.run(g, eo2);
+          for (const auto& n : vals.nodes)
+            if (n.status == NodeStatus::Failed)
+              throw GraphError("node '" + n.id + "' (" + n.type + ") failed while loading the outputs: " + n.error);
           fs::remove(manifest_file);  // stale while files are rewritten
           write_outputs(out, todo_graph, vals, registry);
-          std::ofstream(manifest_file) << manifest.dump(2) << "\n";
+          write_manifest(manifest_file, manifest);
         }
       }
       std::printf("report: %s\n", (out / "report.html").string().c_str());
@@ -379,7 +408,8 @@ int main(int argc, char** argv) {
         } catch (...) {
           throw ConfigError("--max-size " + max_size + ": expected a size like 500M or 2G");
         }
-        std::printf("removed %zu files\n", c.gc(static_cast<std::uint64_t>(v * mult)));
+        if (!(v >= 0) || v * mult > 1.8e19) throw ConfigError("--max-size " + max_size + ": expected a size like 500M or 2G");
+        std::printf("removed %zu files\n", c.gc(static_cast<std::uint64_t>(v * mult), std::chrono::seconds(grace_s)));
       }
       return 0;
     }

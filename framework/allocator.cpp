@@ -1,7 +1,9 @@
 #include "framework/allocator.h"
 
 #include <cstddef>  // defines __GLIBC__ on glibc
+#include <cstdio>
 #include <cstdlib>
+#include <new>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -63,3 +65,52 @@ void tune_allocator(char** argv) {
 }
 
 }  // namespace patina
+
+// --- out of memory ----------------------------------------------------------------------------
+// The global operator new is replaced (as the standard allows) only to throw OutOfMemory, which
+// carries the size, instead of a bare std::bad_alloc; allocation itself is malloc as before.
+
+namespace patina {
+
+OutOfMemory::OutOfMemory(std::size_t bytes) : bytes_(bytes) {
+  const double mib = double(bytes) / (1024.0 * 1024.0);
+  if (mib >= 1024) std::snprintf(what_, sizeof what_, "an allocation of %.1f GiB failed", mib / 1024);
+  else if (mib >= 1) std::snprintf(what_, sizeof what_, "an allocation of %.1f MiB failed", mib);
+  else std::snprintf(what_, sizeof what_, "an allocation of %zu bytes failed", bytes);
+}
+
+std::string out_of_memory_message(const std::bad_alloc& e) {
+  const auto* oom = dynamic_cast<const OutOfMemory*>(&e);
+  return std::string("out of memory: ") + (oom ? oom->what() : "an allocation failed") +
+         " (the process's memory limit, `ulimit -v` or the machine's memory, is too small for this input; "
+         "raise it or run on a smaller scan)";
+}
+
+}  // namespace patina
+
+// Sanitizer runtimes replace operator new themselves (and pair it with their operator delete).
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define PATINA_KEEP_RUNTIME_NEW 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define PATINA_KEEP_RUNTIME_NEW 1
+#endif
+
+#ifndef PATINA_KEEP_RUNTIME_NEW
+namespace {
+void* allocate_or_throw(std::size_t n) {
+  if (n == 0) n = 1;
+  for (;;) {
+    if (void* p = std::malloc(n)) return p;
+    std::new_handler h = std::get_new_handler();
+    if (!h) throw patina::OutOfMemory(n);
+    h();
+  }
+}
+}  // namespace
+
+void* operator new(std::size_t n) { return allocate_or_throw(n); }
+void* operator new[](std::size_t n) { return allocate_or_throw(n); }
+#endif

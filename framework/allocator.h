@@ -1,4 +1,8 @@
 #pragma once
+#include <cstddef>
+#include <new>
+#include <string>
+
 //! Process-wide tuning of the C allocator, called first thing by the `patina` and
 //! `patina-view` mains and by the benchmarks (bench/bench_meshes.h).
 namespace patina {
@@ -20,5 +24,21 @@ namespace patina {
 //! PATINA_NO_HUGE_PAGES=1 in the environment turns it off; if the exec fails, the program
 //! simply goes on without.
 void tune_allocator(char** argv = nullptr);
+
+//! What `operator new` throws when memory runs out (a `ulimit -v` too small for the input,
+//! or the machine's memory): a std::bad_alloc that says how much was asked for.
+class OutOfMemory : public std::bad_alloc {
+ public:
+  explicit OutOfMemory(std::size_t bytes);
+  const char* what() const noexcept override { return what_; }
+  std::size_t bytes() const { return bytes_; }
+
+ private:
+  std::size_t bytes_;
+  char what_[96];
+};
+
+//! "out of memory: an allocation of 1.2 GiB failed (...)" for any bad_alloc.
+std::string out_of_memory_message(const std::bad_alloc& e);
 
 }  // namespace patina

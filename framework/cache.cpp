@@ -1,6 +1,7 @@
 #include "framework/cache.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -8,7 +9,9 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -25,16 +28,26 @@ constexpr char kMagic[8] = {'P', 'A', 'T', 'I', 'N', 'A', 'C', '1'};
 constexpr std::uint32_t kFormat = 1;
 
 // A read-only view of a whole file (mmap: hashing and decoding read the page cache in place;
-// reading entries into strings made a warm run mostly memmove and page faults).
+// reading entries into strings made a warm run mostly memmove and page faults). Entries are
+// never modified in place (only replaced by rename or removed), so a mapping stays valid
+// even when another process removes the file. `error()` is the errno of a failed open or map:
+// ENOENT is a miss, anything else (EMFILE, ENOMEM under `ulimit -v`) is no reason to discard
+// the entry.
 class MappedFile {
  public:
   explicit MappedFile(const fs::path& p) {
     int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return;
+    if (fd < 0) {
+      error_ = errno;
+      return;
+    }
     struct stat st {};
-    if (::fstat(fd, &st) == 0 && st.st_size > 0) {
+    if (::fstat(fd, &st) != 0) {
+      error_ = errno;
+    } else if (st.st_size > 0) {
       void* m = ::mmap(nullptr, std::size_t(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
-      if (m != MAP_FAILED) {
+      if (m == MAP_FAILED) error_ = errno;
+      else {
         data_ = static_cast<const char*>(m);
         size_ = std::size_t(st.st_size);
       }
@@ -47,11 +60,49 @@ class MappedFile {
   MappedFile(const MappedFile&) = delete;
   MappedFile& operator=(const MappedFile&) = delete;
   std::string_view view() const { return data_ ? std::string_view(data_, size_) : std::string_view(); }
+  int error() const { return error_; }
 
  private:
   const char* data_ = nullptr;
   std::size_t size_ = 0;
+  int error_ = 0;
 };
+
+std::string sys_error(int err) { return std::strerror(err); }
+
+// Writes all of [p, p + n) to fd; false with errno set on failure.
+bool write_all(int fd, const char* p, std::size_t n) {
+  while (n > 0) {
+    ssize_t w = ::write(fd, p, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    p += w;
+    n -= std::size_t(w);
+  }
+  return true;
+}
+
+bool is_temporary(const fs::path& p) { return p.filename().string().find(".tmp.") != std::string::npos; }
+
+// Directory walks that tolerate entries vanishing under them (another process's gc, clear or
+// rename): a file that is gone by the time it is looked at is simply not listed.
+template <class F>
+void walk_files(const fs::path& dir, F&& f) {
+  std::error_code ec;
+  fs::recursive_directory_iterator it(dir, fs::directory_options::skip_permission_denied, ec), end;
+  while (!ec && it != end) {
+    const fs::directory_entry& e = *it;
+    std::error_code fe;
+    if (e.is_regular_file(fe)) f(e.path());
+    it.increment(ec);
+    if (ec) {  // the folder being walked vanished: go on with what is left
+      ec.clear();
+      break;
+    }
+  }
+}
 
 struct Header {
   Hash128 key;
@@ -84,16 +135,29 @@ fs::path Cache::entry_path(const Hash128& key) const {
   return dir_ / hex.substr(0, 2) / (hex + ".entry");
 }
 
-bool Cache::contains(const Hash128& key) const { return enabled() && fs::is_regular_file(entry_path(key)); }
+bool Cache::contains(const Hash128& key) const {
+  std::error_code ec;
+  return enabled() && fs::is_regular_file(entry_path(key), ec);
+}
+
+bool Cache::touch(const Hash128& key) const {
+  if (!enabled()) return false;
+  // utimensat(UTIME_NOW): one call, and a read-only cache just reports failure
+  return ::utimensat(AT_FDCWD, entry_path(key).c_str(), nullptr, 0) == 0 || errno != ENOENT;
+}
 
 std::optional<NodeOutputs> Cache::load(const Hash128& key, const Registry& registry, std::string* warning,
                                        const std::vector<std::string>* only_types) const {
   if (!enabled()) return std::nullopt;
   fs::path p = entry_path(key);
-  std::error_code ec;
-  if (!fs::is_regular_file(p, ec)) return std::nullopt;
   MappedFile file(p);
+  if (file.error()) {
+    if (file.error() != ENOENT && warning)
+      *warning = "cache entry " + p.string() + " cannot be read (" + sys_error(file.error()) + "); recomputing";
+    return std::nullopt;
+  }
   std::string_view bytes = file.view();
+  std::error_code ec;
   auto discard = [&](const std::string& why) -> std::optional<NodeOutputs> {
     if (warning) *warning = "cache entry " + p.string() + " is damaged (" + why + "); discarded, recomputing";
     fs::remove(p, ec);
@@ -121,8 +185,10 @@ std::optional<NodeOutputs> Cache::load(const Hash128& key, const Registry& regis
       out[port] = vt->read(pr);
       if (!pr.at_end()) return discard("value '" + port + "' has trailing bytes");
     }
-    fs::last_write_time(p, fs::file_time_type::clock::now(), ec);  // LRU for gc
+    touch(key);  // LRU for gc
     return out;
+  } catch (const std::bad_alloc&) {
+    throw;  // out of memory is not damage: the entry stays
   } catch (const std::exception& e) {
     return discard(e.what());
   }
@@ -131,9 +197,12 @@ std::optional<NodeOutputs> Cache::load(const Hash128& key, const Registry& regis
 bool Cache::verify(const Hash128& key, std::string* warning) const {
   if (!enabled()) return false;
   fs::path p = entry_path(key);
-  std::error_code ec;
-  if (!fs::is_regular_file(p, ec)) return false;
   MappedFile file(p);
+  if (file.error()) {
+    if (file.error() != ENOENT && warning)
+      *warning = "cache entry " + p.string() + " cannot be read (" + sys_error(file.error()) + "); recomputing";
+    return false;
+  }
   std::string_view bytes = file.view();
   try {
     BinaryReader r(bytes);
@@ -141,10 +210,11 @@ bool Cache::verify(const Hash128& key, std::string* warning) const {
     if (h.key != key) throw IoError("stored under another key");
   } catch (const std::exception& e) {
     if (warning) *warning = "cache entry " + p.string() + " is damaged (" + e.what() + "); discarded, recomputing";
+    std::error_code ec;
     fs::remove(p, ec);
     return false;
   }
-  fs::last_write_time(p, fs::file_time_type::clock::now(), ec);
+  touch(key);
   return true;
 }
 
@@ -175,41 +245,50 @@ void Cache::store(const Hash128& key, const std::string& node_type, const std::s
   std::uint64_t sum = checksum64(bytes.data(), bytes.size());
   bytes.append(reinterpret_cast<const char*>(&sum), 8);
 
-  fs::path p = entry_path(key);
-  fs::create_directories(p.parent_path());
+  const fs::path p = entry_path(key);
   static std::atomic<unsigned> counter{0};
-  fs::path tmp = p;
-  tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), std::streamsize(bytes.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw IoError(tmp.string() + ": cannot write cache entry (disk full or no permission?)");
+  // A concurrent `cache clear` may remove the shard folder between any two steps: each
+  // ENOENT starts over (a few times), anything else is reported with the path.
+  for (int attempt = 0;; ++attempt) {
+    std::error_code ec;
+    fs::create_directories(p.parent_path(), ec);
+    fs::path tmp = p;
+    tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+    int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    int err = fd < 0 ? errno : 0;
+    if (fd >= 0) {
+      if (!write_all(fd, bytes.data(), bytes.size())) err = errno;
+      if (::close(fd) != 0 && !err) err = errno;  // network storage reports late errors here
+      if (!err && ::rename(tmp.c_str(), p.c_str()) != 0) err = errno;
+      if (err) ::unlink(tmp.c_str());
     }
-  }
-  std::error_code ec;
-  fs::rename(tmp, p, ec);  // atomic on POSIX; a concurrent writer of the same key wrote the same bytes
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw IoError(p.string() + ": cannot move cache entry into place: " + ec.message());
+    if (!err) return;
+    if (err == ENOENT && attempt < 3) continue;
+    throw IoError((fd < 0 ? tmp : p).string() + ": cannot store the cache entry of node '" + node_id +
+                  "': " + sys_error(err) +
+                  (err == ENOSPC || err == EDQUOT ? " (free space there, or point --cache-dir elsewhere)"
+                   : err == EROFS || err == EACCES || err == EPERM
+                       ? " (the cache folder is not writable: use --cache-dir or --no-cache)"
+                       : ""));
   }
 }
 
 std::vector<CacheEntryInfo> Cache::list() const {
   std::vector<CacheEntryInfo> out;
-  std::error_code ec;
-  if (!enabled() || !fs::is_directory(dir_, ec)) return out;
-  for (const auto& e : fs::recursive_directory_iterator(dir_, ec)) {
-    if (!e.is_regular_file() || e.path().extension() != ".entry") continue;
+  if (!enabled()) return out;
+  walk_files(dir_, [&](const fs::path& file) {
+    if (file.extension() != ".entry" || is_temporary(file)) return;
+    struct stat st {};
+    if (::stat(file.c_str(), &st) != 0) return;  // removed meanwhile
     CacheEntryInfo info;
-    info.file = e.path();
-    info.bytes = e.file_size();
-    info.last_used = e.last_write_time();
-    MappedFile file(e.path());
-    std::string_view bytes = file.view();
+    info.file = file;
+    info.bytes = std::uint64_t(st.st_size);
+    std::error_code ec;
+    info.last_used = fs::last_write_time(file, ec);
+    if (ec) return;
+    MappedFile mapped(file);
+    if (mapped.error() == ENOENT) return;
+    std::string_view bytes = mapped.view();
     try {
       BinaryReader r(bytes);
       Header h = check(bytes, r);
@@ -220,53 +299,140 @@ std::vector<CacheEntryInfo> Cache::list() const {
       info.node_type = std::string("(damaged: ") + ex.what() + ")";
     }
     out.push_back(std::move(info));
-  }
+  });
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.file < b.file; });
   return out;
 }
 
 std::uint64_t Cache::size_bytes() const {
   std::uint64_t total = 0;
-  std::error_code ec;
-  if (!enabled() || !fs::is_directory(dir_, ec)) return 0;
-  for (const auto& e : fs::recursive_directory_iterator(dir_, ec))
-    if (e.is_regular_file()) total += e.file_size();
+  if (!enabled()) return 0;
+  walk_files(dir_, [&](const fs::path& file) {
+    struct stat st {};
+    if (::stat(file.c_str(), &st) == 0) total += std::uint64_t(st.st_size);
+  });
   return total;
 }
 
 void Cache::clear() const {
   std::error_code ec;
   if (!enabled() || !fs::is_directory(dir_, ec)) return;
-  for (const auto& e : fs::directory_iterator(dir_, ec)) {
-    // only what the cache itself writes: two-hex-digit shard folders
-    auto name = e.path().filename().string();
-    if (e.is_directory() && name.size() == 2) fs::remove_all(e.path(), ec);
+  for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
+    // only what the cache itself writes: two-hex-digit shard folders (leases stay: their
+    // owners are running)
+    auto name = it->path().filename().string();
+    std::error_code fe;
+    if (name.size() == 2 && it->is_directory(fe)) fs::remove_all(it->path(), fe);
   }
 }
 
-std::size_t Cache::gc(std::uint64_t max_bytes) const {
+namespace {
+fs::path lease_dir(const fs::path& cache_dir) { return cache_dir / "leases"; }
+
+// A lease whose lock can be taken belongs to a process that is gone.
+bool lease_is_live(const fs::path& file) {
+  int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  bool live = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);
+  return live;
+}
+}  // namespace
+
+std::set<std::string> Cache::leased_keys() const {
+  std::set<std::string> keys;
+  std::error_code ec;
+  if (!enabled()) return keys;
+  for (fs::directory_iterator it(lease_dir(dir_), ec), end; !ec && it != end; it.increment(ec)) {
+    const fs::path f = it->path();
+    if (f.extension() != ".lease" || !lease_is_live(f)) continue;
+    std::ifstream in(f);
+    std::string line;
+    while (std::getline(in, line))
+      if (line.size() == 32) keys.insert(line);
+  }
+  return keys;
+}
+
+std::size_t Cache::gc(std::uint64_t max_bytes, std::chrono::seconds grace) const {
   std::size_t removed = 0;
   std::error_code ec;
   if (!enabled() || !fs::is_directory(dir_, ec)) return 0;
-  auto now = fs::file_time_type::clock::now();
-  for (const auto& e : fs::recursive_directory_iterator(dir_, ec)) {
-    if (!e.is_regular_file()) continue;
-    if (e.path().string().find(".tmp.") != std::string::npos && now - e.last_write_time() > std::chrono::minutes(10)) {
-      if (fs::remove(e.path(), ec)) ++removed;
-    }
+  // The moment the leases are read: an entry a process leases after it is touched after it,
+  // so "used since then" below protects it too.
+  const auto now = fs::file_time_type::clock::now();
+  const std::set<std::string> leased = leased_keys();
+  // Leases of processes that are gone, and temporaries older than any write takes.
+  for (fs::directory_iterator it(lease_dir(dir_), ec), end; !ec && it != end; it.increment(ec)) {
+    const fs::path f = it->path();
+    std::error_code fe;
+    auto t = fs::last_write_time(f, fe);
+    if (fe) continue;
+    if ((f.extension() == ".lease" && now - t > std::chrono::seconds(5) && !lease_is_live(f)) ||
+        (is_temporary(f) && now - t > std::chrono::minutes(10)))
+      if (fs::remove(f, fe)) ++removed;
   }
+  walk_files(dir_, [&](const fs::path& file) {
+    if (!is_temporary(file)) return;
+    std::error_code fe;
+    auto t = fs::last_write_time(file, fe);
+    if (!fe && now - t > std::chrono::minutes(10) && fs::remove(file, fe)) ++removed;
+  });
   auto entries = list();
   std::sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) { return a.last_used < b.last_used; });
   std::uint64_t total = 0;
   for (const auto& e : entries) total += e.bytes;
   for (const auto& e : entries) {
     if (total <= max_bytes) break;
-    if (fs::remove(e.file, ec)) {
+    if (e.last_used > now - grace) continue;
+    if (leased.count(e.file.stem().string())) continue;
+    std::error_code fe;
+    if (fs::remove(e.file, fe)) {
       total -= e.bytes;
       ++removed;
     }
   }
   return removed;
+}
+
+// --- leases --------------------------------------------------------------------------------
+
+CacheLease::CacheLease(const Cache& cache) {
+  if (!cache.enabled()) return;
+  static std::atomic<unsigned> counter{0};
+  const fs::path dir = lease_dir(cache.dir());
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  char host[256] = "host";
+  ::gethostname(host, sizeof host - 1);
+  const std::string name = std::string(host) + "." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+  // Locked before it is visible under its .lease name, so gc never sees it unlocked.
+  const fs::path tmp = dir / (name + ".tmp.lease-being-made");
+  file_ = dir / (name + ".lease");
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return;
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0 || ::rename(tmp.c_str(), file_.c_str()) != 0) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    return;
+  }
+  fd_ = fd;
+}
+
+CacheLease::~CacheLease() {
+  if (fd_ < 0) return;
+  ::unlink(file_.c_str());
+  ::close(fd_);
+}
+
+void CacheLease::hold(const Hash128& key) {
+  if (fd_ < 0) return;
+  std::lock_guard lock(m_);
+  if (!held_.insert(key).second) return;
+  const std::string line = key.hex() + "\n";
+  if (!write_all(fd_, line.data(), line.size())) {
+    // a full disk: the lease no longer protects; gc's grace period still does
+  }
 }
 
 }  // namespace patina

@@ -6,16 +6,19 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <iomanip>
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <system_error>
 #include <thread>
 
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include "framework/allocator.h"
 #include "framework/errors.h"
 
 namespace patina {
@@ -105,6 +108,80 @@ struct State {
   std::vector<std::string> users;
 };
 
+// Stops the process when a node computes longer than --node-timeout. One thread for the run,
+// sleeping until the earliest deadline of the nodes computing.
+class Watchdog {
+ public:
+  explicit Watchdog(double limit_s) : limit_(limit_s) {
+    if (limit_ > 0) thread_ = std::thread([this] { loop(); });
+  }
+  ~Watchdog() {
+    if (!thread_.joinable()) return;
+    {
+      std::lock_guard lock(m_);
+      quit_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  int start(const std::string& id, const std::string& type) {
+    if (limit_ <= 0) return -1;
+    std::lock_guard lock(m_);
+    auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limit_));
+    running_[next_] = Entry{id, type, deadline};
+    cv_.notify_all();
+    return next_++;
+  }
+  void stop(int token) {
+    if (token < 0) return;
+    std::lock_guard lock(m_);
+    running_.erase(token);
+  }
+  std::string message(const std::string& id, const std::string& type) const {
+    char limit[32];
+    std::snprintf(limit, sizeof limit, "%g", limit_);
+    return "node '" + id + "' (" + type + ") computed longer than --node-timeout " + limit +
+           " s; stopped the run (raise --node-timeout, or look at that node's input)";
+  }
+
+ private:
+  struct Entry {
+    std::string id, type;
+    Clock::time_point deadline;
+  };
+  void loop() {
+    std::unique_lock lock(m_);
+    while (!quit_) {
+      auto next = Clock::time_point::max();
+      for (const auto& [t, e] : running_) next = std::min(next, e.deadline);
+      if (next == Clock::time_point::max()) {
+        cv_.wait(lock);
+        continue;
+      }
+      if (Clock::now() < next) {
+        cv_.wait_until(lock, next);
+        continue;
+      }
+      for (const auto& [t, e] : running_)
+        if (e.deadline <= Clock::now()) {
+          std::lock_guard l2(g_stderr_mutex);
+          std::fprintf(stderr, "\nerror: %s\n", message(e.id, e.type).c_str());
+          std::fflush(stderr);
+          // Entries and outputs are only ever published by rename, so leaving now loses
+          // nothing but this node's work; the process's lease and temporaries are gc's.
+          std::_Exit(1);
+        }
+    }
+  }
+  double limit_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::map<int, Entry> running_;
+  int next_ = 0;
+  bool quit_ = false;
+  std::thread thread_;
+};
+
 }  // namespace
 
 std::map<std::string, Hash128> Executor::keys(const Graph& graph) const {
@@ -175,11 +252,16 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
   else
     for (const auto& t : targets)
       for (const auto& a : graph.ancestors_of(t)) needed.insert(a);
+  // Leased before they are looked up: a concurrent `cache gc` keeps what this run is about to
+  // read, and what it writes (docs/framework.md, "Several processes, one cache").
+  CacheLease lease(cache_);
   for (const auto& id : order) {
     auto& s = st[id];
     s.needed = needed.count(id) > 0;
     if (!s.needed) continue;
+    if (!s.spec->side_effect) lease.hold(s.run.key);
     bool hit = !s.spec->side_effect && cache_.contains(s.run.key);
+    if (hit) cache_.touch(s.run.key);
     s.run.status = hit ? NodeStatus::Hit : NodeStatus::Miss;
   }
   // A value is needed by the caller's targets, by the reports (Metrics), and by consumers
@@ -198,6 +280,7 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
   }
   const std::size_t total = needed.size();
   std::atomic<std::size_t> finished{0};
+  Watchdog watchdog(opt.node_timeout);
 
   auto say = [&](const State& s) {
     if (!opt.progress) return;
@@ -220,7 +303,15 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
     auto ts = Clock::now();
     if (s.run.status == NodeStatus::Hit) {
       std::string warning;
-      if (auto v = cache_.load(s.run.key, registry_, &warning, report_only ? &kMetricsOnly : nullptr)) {
+      std::optional<NodeOutputs> v;
+      try {
+        v = cache_.load(s.run.key, registry_, &warning, report_only ? &kMetricsOnly : nullptr);
+      } catch (const std::bad_alloc& e) {
+        s.run.status = NodeStatus::Failed;
+        s.run.error = "loading its cache entry: " + out_of_memory_message(e);
+        return;
+      }
+      if (v) {
         s.value = std::move(*v);
         s.partial = report_only;
         s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
@@ -253,16 +344,38 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
     }
     RunContext ctx(id, opt.progress, opt.out_dir);
     ts = Clock::now();
+    auto watch = watchdog.start(id, s.run.type);
     try {
       NodeOutputs out = s.spec->run(NodeInputs(std::move(inputs)), s.decl->params, ctx);
       for (const auto& o : s.spec->outputs)
         if (!out.count(o.name) || !out.at(o.name))
           throw GraphError("internal: node type '" + s.run.type + "' produced no value for output '" + o.name + "'");
+      watchdog.stop(watch);
       s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
-      if (!s.spec->side_effect) cache_.store(s.run.key, s.run.type, id, out, registry_);
+      if (!s.spec->side_effect) {
+        try {
+          cache_.store(s.run.key, s.run.type, id, out, registry_);
+        } catch (const std::bad_alloc&) {
+          s.run.warning = "not cached: out of memory while encoding the entry";
+        } catch (const IoError& e) {
+          // The value is good; only the cache could not keep it (full disk, read-only
+          // folder). The run goes on; the next one recomputes this node.
+          s.run.warning = std::string("not cached: ") + e.what();
+        }
+        if (!s.run.warning.empty() && opt.progress) {
+          std::lock_guard l2(g_stderr_mutex);
+          std::fprintf(stderr, "warning: node '%s': %s\n", id.c_str(), s.run.warning.c_str());
+        }
+      }
       s.value = std::move(out);
       s.partial = false;
+    } catch (const std::bad_alloc& e) {
+      watchdog.stop(watch);
+      s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
+      s.run.status = NodeStatus::Failed;
+      s.run.error = out_of_memory_message(e);
     } catch (const std::exception& e) {
+      watchdog.stop(watch);
       s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
       s.run.status = NodeStatus::Failed;
       s.run.error = e.what();
@@ -319,8 +432,7 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
   };
   int workers = int(std::max<std::size_t>(1, std::min<std::size_t>(remaining, opt.threads > 0 ? opt.threads : tbb::info::default_concurrency())));
   std::vector<std::thread> pool;
-  for (int w = 0; w < workers; ++w)
-    pool.emplace_back([&] {
+  auto worker = [&] {
       for (;;) {
         std::string id;
         {
@@ -330,7 +442,17 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
           id = ready.front();
           ready.pop_front();
         }
-        process(id);
+        try {
+          process(id);
+        } catch (const std::exception& e) {
+          // nothing may escape a worker (std::terminate): whatever process() did not turn
+          // into a node status (an allocation failing outside the kernel) fails the node here
+          auto& s = st[id];
+          s.run.status = NodeStatus::Failed;
+          if (s.run.error.empty())
+            s.run.error = dynamic_cast<const std::bad_alloc*>(&e) ? out_of_memory_message(static_cast<const std::bad_alloc&>(e))
+                                                                   : e.what();
+        }
         {
           std::lock_guard lock(qm);
           st[id].processed = true;
@@ -340,7 +462,17 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
         }
         cv.notify_all();
       }
-    });
+  };
+  // A thread that cannot be started (a small `ulimit -v`: each needs its stack) leaves fewer
+  // workers; with none, this thread does the work. Results never depend on the count.
+  for (int w = 0; w < workers; ++w) {
+    try {
+      pool.emplace_back(worker);
+    } catch (const std::system_error&) {
+      break;
+    }
+  }
+  if (pool.empty()) worker();
   for (auto& t : pool) t.join();
 
   for (const auto& id : order) {

@@ -27,6 +27,7 @@ struct NodeRun {
   NodeStatus status = NodeStatus::NotRun;
   double seconds = 0;  //!< compute time for a miss, load time for a hit
   std::string error;
+  std::string warning;  //!< e.g. why the value could not be cached (full disk); the run goes on
 };
 
 struct InputRun {
@@ -55,6 +56,11 @@ struct ExecOptions {
   //! true: a cached node that is loaded only for the reports gets just its Metrics outputs
   //! decoded (RunReport::values then lacks its other outputs); false: all of them
   bool metrics_only_for_reports = false;
+  //! > 0: a node computing longer than this many seconds stops the process with a message
+  //! naming it (exit code 1): a batch job never waits on a runaway node. Kernels are not
+  //! interruptible, so the stop is the process's; the cache and outputs stay consistent
+  //! (docs/framework.md, "Faults").
+  double node_timeout = 0;
 };
 
 class Executor {

@@ -1,6 +1,13 @@
 #include "framework/report.h"
 
+#include <signal.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -36,6 +43,7 @@ json report_json(const Graph& graph, const RunReport& run) {
             {"cache", to_string(n.status)},
             {"seconds", n.seconds}};
     if (!n.error.empty()) nj["error"] = n.error;
+    if (!n.warning.empty()) nj["warning"] = n.warning;
     j["nodes"].push_back(nj);
   }
   j["seconds"] = run.seconds;
@@ -242,15 +250,27 @@ std::string report_html(const json& r, const fs::path& dir) {
   return s.str();
 }
 
+// Written under a name of this process's own, then renamed: a reader (or a second process
+// writing the same folder) sees the old file or the new one, never a part.
 static void write_text_atomic(const fs::path& p, const std::string& text) {
   fs::path tmp = p;
-  tmp += ".tmp";
+  tmp += ".tmp." + std::to_string(::getpid());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out << text;
-    if (!out) throw IoError(p.string() + ": cannot write");
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw IoError(p.string() + ": cannot write (disk full or no permission?)");
+    }
   }
-  fs::rename(tmp, p);
+  std::error_code ec;
+  fs::rename(tmp, p, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw IoError(p.string() + ": cannot write: " + ec.message());
+  }
 }
 
 void write_reports(const fs::path& dir, const Graph& graph, const RunReport& run) {
@@ -280,14 +300,73 @@ void export_value_with_context(const Value& value, const NodeInputs& producer_in
                 (list.empty() ? std::string("none") : list) + ")");
 }
 
+namespace {
+const std::string kStagingPrefix = ".patina-staging-";
+
+// Staging folders left by processes that were killed while writing (same host: the folder
+// names the pid).
+void remove_stale_staging(const fs::path& dir) {
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(kStagingPrefix, 0) != 0) continue;
+    const long pid = std::atol(name.c_str() + kStagingPrefix.size());
+    std::error_code fe;
+    if (pid > 0 && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH) fs::remove_all(it->path(), fe);
+  }
+}
+
+std::string space_hint(const fs::path& dir) {
+  struct statvfs v {};
+  if (::statvfs(dir.c_str(), &v) != 0) return "";
+  const double free_mib = double(v.f_bavail) * double(v.f_frsize) / (1024.0 * 1024.0);
+  if (free_mib >= 64) return "";
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "; the disk holding it is full (%.1f MiB free): free space or choose another --out",
+                free_mib);
+  return buf;
+}
+}  // namespace
+
 void write_outputs(const fs::path& dir, const Graph& graph, const RunReport& run, const Registry& registry) {
+  // Every file is written into a staging folder of this process, then renamed into place: a
+  // run killed or out of disk space leaves each output either as it was or complete, never
+  // half-written (exporters may write several files: an OBJ's material and texture, levels).
+  fs::create_directories(dir);
+  remove_stale_staging(dir);
+  const fs::path staging = dir / (kStagingPrefix + std::to_string(::getpid()));
+  std::error_code ec;
+  fs::remove_all(staging, ec);
+  auto fail = [&](const fs::path& file, const std::string& why) {
+    fs::remove_all(staging, ec);
+    throw IoError((dir / file).string() + ": cannot write the output (" + why + ")" + space_hint(dir));
+  };
+  fs::create_directories(staging, ec);
+  if (ec) fail(staging.filename(), ec.message());
   for (const auto& o : graph.outputs) {
     auto it = run.values.find(o.source.node);
-    if (it == run.values.end() || !it->second.count(o.source.port))
+    if (it == run.values.end() || !it->second.count(o.source.port)) {
+      fs::remove_all(staging, ec);
       throw GraphError("output '" + o.file + "': node '" + o.source.node + "' produced no value");
+    }
     NodeInputs ctx = producer_inputs(graph, run, o.source.node);
-    export_value_with_context(*it->second.at(o.source.port), ctx, dir / o.file, registry);
+    try {
+      export_value_with_context(*it->second.at(o.source.port), ctx, staging / o.file, registry);
+    } catch (const IoError& e) {
+      fail(o.file, e.what());
+    }
   }
+  std::vector<fs::path> files;
+  for (fs::recursive_directory_iterator it(staging, ec), end; !ec && it != end; it.increment(ec))
+    if (it->is_regular_file()) files.push_back(it->path());
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    const fs::path target = dir / fs::relative(f, staging);
+    fs::create_directories(target.parent_path(), ec);
+    fs::rename(f, target, ec);
+    if (ec) fail(fs::relative(f, staging), ec.message());
+  }
+  fs::remove_all(staging, ec);
 }
 
 NodeInputs producer_inputs(const Graph& graph, const RunReport& run, const std::string& node_id) {

@@ -1,8 +1,10 @@
 // Executor and cache: hits and misses, invalidation by parameters, non-invalidating
 // parameters, failures, damaged entries, concurrent runs sharing one cache, sweeps, reports.
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <fstream>
+#include <set>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -220,11 +222,50 @@ TEST_F(Exec, CacheListSizeGcClear) {
   fs::last_write_time(dir / "cache" / "ab.entry.tmp.1.2", fs::file_time_type::clock::now() - std::chrono::hours(2));
   EXPECT_EQ(cache.gc(1ull << 40), 1u);  // only the stale temporary
   EXPECT_EQ(cache.list().size(), 5u);
-  cache.gc(0);
+  cache.gc(0);  // everything was used just now: within the grace period
+  EXPECT_EQ(cache.list().size(), 5u);
+  cache.gc(0, std::chrono::seconds(0));
   EXPECT_EQ(cache.list().size(), 0u);
   run(load(kChain), cache);
   cache.clear();
   EXPECT_EQ(cache.list().size(), 0u);
+}
+
+TEST_F(Exec, GcKeepsWhatALiveLeaseHoldsAndForgetsLeasesOfDeadProcesses) {
+  Cache cache(dir / "cache");
+  auto g = load(kChain);
+  run(g, cache);
+  auto keys = Executor(reg, cache).keys(g);
+  {
+    CacheLease lease(cache);
+    ASSERT_TRUE(lease.active());
+    lease.hold(keys.at("b"));
+    lease.hold(keys.at("m"));
+    EXPECT_EQ(cache.leased_keys(), (std::set<std::string>{keys.at("b").hex(), keys.at("m").hex()}));
+    cache.gc(0, std::chrono::seconds(0));
+    EXPECT_TRUE(cache.contains(keys.at("b")));
+    EXPECT_TRUE(cache.contains(keys.at("m")));
+    EXPECT_FALSE(cache.contains(keys.at("a")));
+    EXPECT_FALSE(cache.contains(keys.at("c")));
+  }
+  EXPECT_TRUE(cache.leased_keys().empty());
+  cache.gc(0, std::chrono::seconds(0));
+  EXPECT_TRUE(cache.list().empty());
+  // A process killed with its lease: the file stays but its lock died with it.
+  run(g, cache);
+  pid_t pid = ::fork();
+  if (pid == 0) {
+    CacheLease lease(cache);
+    lease.hold(keys.at("c"));
+    ::_exit(lease.active() ? 0 : 1);  // no destructor: the lease file is left behind
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  EXPECT_FALSE(fs::is_empty(dir / "cache" / "leases"));
+  EXPECT_TRUE(cache.leased_keys().empty());
+  cache.gc(0, std::chrono::seconds(0));
+  EXPECT_FALSE(cache.contains(keys.at("c")));
 }
 
 TEST_F(Exec, ReportJsonHasInputsNodesAndMetrics) {
