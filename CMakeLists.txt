@@ -43,6 +43,10 @@ target_link_libraries(patina_osd INTERFACE ${OSD_CPU})
 target_include_directories(patina_osd SYSTEM INTERFACE ${OSD_INCLUDE})
 
 set(PATINA_WARNINGS -Wall -Wextra -Wno-unused-parameter -Wno-deprecated-declarations)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 warns about `"literal" + std::string` (its own inlined memcpy, GCC bug 105329)
+  list(APPEND PATINA_WARNINGS -Wno-restrict)
+endif()
 
 # --- framework: domain-agnostic runtime (no geometry, no VTK) ---------------------------
 file(GLOB PATINA_FRAMEWORK_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/framework/*.cpp)
@@ -57,6 +61,9 @@ target_compile_definitions(patina_framework PRIVATE PATINA_VERSION="${PROJECT_VE
 # --- nodes: mesh types, geometry kernels, one file per node ------------------------------
 file(GLOB PATINA_NODES_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/nodes/*.cpp)
 add_library(patina_nodes STATIC ${PATINA_NODES_SOURCES})
+# OpenMesh's PropertyT<Vec3uc>::push_back, inlined into the mesh reader, trips GCC's
+# -Wmaybe-uninitialized on a value-initialised temporary inside OpenMesh's header.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/nodes/mesh_io.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 target_compile_options(patina_nodes PRIVATE ${PATINA_WARNINGS})
 target_compile_definitions(patina_nodes PUBLIC _USE_MATH_DEFINES)
 target_link_libraries(patina_nodes

@@ -51,7 +51,7 @@ std::vector<SweepVariant> sweep_variants(const Graph& graph, const Registry& reg
     out = std::move(next);
   }
   for (std::size_t i = 0; i < out.size(); ++i) {
-    char buf[16];
+    char buf[24];
     std::snprintf(buf, sizeof buf, "v%02zu", i + 1);
     out[i].name = buf;
   }

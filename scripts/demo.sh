@@ -3,7 +3,7 @@
 # the bundled bunny) and say where the report is.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-"$root/scripts/install-deps.sh"
-"$root/scripts/build.sh"
+"$root/scripts/install-deps.sh" packages.txt
+"$root/scripts/build.sh" --programs
 cd "$root"
 xvfb-run -a -s "-screen 0 1600x1200x24" "$root/build/patina" run graphs/shape.yaml --out out/shape --render "$@"

@@ -1,8 +1,15 @@
 #!/usr/bin/env bash
-# Idempotent: installs the Debian packages in scripts/packages.txt that are missing.
+# Idempotent: installs the Debian packages of the given lists (default: scripts/packages.txt)
+# that are missing. `scripts/install-deps.sh packages.txt packages-test.txt` for the tests.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-mapfile -t pkgs < <(grep -v '^\s*#' "$here/packages.txt" | grep -v '^\s*$')
+lists=("$@")
+((${#lists[@]})) || lists=(packages.txt)
+pkgs=()
+for l in "${lists[@]}"; do
+  [ -f "$l" ] || l="$here/$l"
+  mapfile -t -O "${#pkgs[@]}" pkgs < <(grep -v '^\s*#' "$l" | grep -v '^\s*$')
+done
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
