@@ -70,7 +70,11 @@ void BM_Hausdorff(benchmark::State& state) {
     benchmark::DoNotOptimize(r.max);
   }
   state.counters["fine_triangles"] = double(f.fine.triangles.size());
-  state.counters["max_pct_diag"] = 100 * r.max / r.diag_a;
+  state.counters["max_sampled_pct_diag"] = 100 * r.max / r.diag_a;
+  state.counters["max_lower_pct_diag"] = 100 * r.max_lower / r.diag_a;
+  state.counters["max_upper_pct_diag"] = 100 * r.max_upper / r.diag_a;
+  state.counters["splits"] = double(r.forward_bound.splits + r.backward_bound.splits);
+  state.counters["cuts"] = double(r.forward_bound.cuts + r.backward_bound.cuts);
   state.counters["fwd_samples"] = double(r.forward.samples);
   state.counters["bwd_samples"] = double(r.backward.samples);
 }

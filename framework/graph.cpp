@@ -516,7 +516,7 @@ class Loader {
               return error(v, "sweep 'table' must be a list of [LABEL, KEY] pairs, e.g. - [\"#F\", metrics.input_faces]");
             for (const auto& e : v) {
               if (!e.IsSequence() || e.size() != 2 || !e[0].IsScalar() || !e[1].IsScalar())
-                return error(e, "sweep 'table': expected [LABEL, KEY], e.g. [HD, metrics.hausdorff.max_pct_diag]");
+                return error(e, "sweep 'table': expected [LABEL, KEY], e.g. [HD, metrics.hausdorff.max_upper_pct_diag]");
               sw.table.emplace_back(e[0].Scalar(), e[1].Scalar());
             }
           } else if (k == "reference") {

@@ -1,6 +1,7 @@
 description: >
   The report's Table 1 over the meshes in data/: the shape path with L = 4 levels on each,
-  one row per mesh (#F, #CF, Hausdorff as % of the bbox diagonal, volume ratio, shape-number
+  one row per mesh (#F, #CF, Hausdorff as % of the bbox diagonal: the certified upper bound,
+  its lower bound and the Metro-style sampled maximum; volume ratio, shape-number
   and valence summaries). `patina run graphs/table1.yaml` prints the table and writes it to
   out/table1/sweep.{md,csv,json}; docs/table1.md puts it beside the report's numbers.
 inputs:
@@ -25,8 +26,10 @@ sweep:
     - [model, inputs.mesh]
     - ["#F", metrics.metrics.input_faces]
     - ["#CF", metrics.metrics.coarse_faces]
-    - ["HD (% diag)", metrics.metrics.hausdorff.max_pct_diag]
-    - ["HD (% Metro)", metrics.metrics.hausdorff.max_pct_metro]
+    - ["HD (% diag)", metrics.metrics.hausdorff.max_upper_pct_diag]
+    - ["HD lower (% diag)", metrics.metrics.hausdorff.max_lower_pct_diag]
+    - ["HD sampled (% diag)", metrics.metrics.hausdorff.max_sampled_pct_diag]
+    - ["HD sampled (% Metro)", metrics.metrics.hausdorff.max_sampled_pct_metro]
     - ["mean (% diag)", metrics.metrics.hausdorff.mean_pct_diag]
     - [R_V, metrics.metrics.volume_ratio]
     - ["H_S median", metrics.metrics.shape_stats.median]

@@ -462,6 +462,27 @@ HausdorffResult hausdorff(const TriangleSoup& a, const TriangleSoup& b, const Ha
     auto splat = [&](int v, double d) {
       if (v >= 0 && d > r.b_vertex_error[v]) r.b_vertex_error[v] = d;
     };
+    CertifiedInput cf, cb;  // the sampled vertex distances start the certified bounds
+    auto seed_input = [&](CertifiedInput& c, const TriangleSoup& s, const ClosestPointIndex& other,
+                          const TriangleSoup& other_soup, const SampleSet& ss,
+                          const std::vector<double>& d, const std::vector<int>& closest,
+                          const DistanceStats& st) {
+      c.soup = &s;
+      c.other = &other;
+      c.other_soup = &other_soup;
+      c.vertex_distance.assign(s.points.size(), 0.0);
+      c.vertex_closest.assign(s.points.size(), -1);
+      for (std::size_t i = 0; i < ss.vertex_samples; ++i) {
+        c.vertex_distance[ss.vertex_ids[i]] = d[i];
+        c.vertex_closest[ss.vertex_ids[i]] = closest[i];
+      }
+      std::size_t arg = 0;
+      for (std::size_t i = 0; i < d.size(); ++i)
+        if (d[i] > d[arg]) arg = i;
+      c.seed_lower = st.max;
+      c.seed_at = st.max_at;
+      c.seed_closest = d.empty() ? -1 : closest[arg];
+    };
     {
       const SampleSet sa = metro_samples(a, n, p.seed, 0);
       std::vector<int> closest;
@@ -470,12 +491,23 @@ HausdorffResult hausdorff(const TriangleSoup& a, const TriangleSoup& b, const Ha
       for (std::size_t i = 0; i < da.size(); ++i)
         if (closest[i] >= 0)
           for (int v : b.triangles[closest[i]]) splat(v, da[i]);
+      if (p.certified) seed_input(cf, a, index_b, b, sa, da, closest, r.forward);
     }
-    const SampleSet sb = metro_samples(b, n, p.seed, 1, /*with_sources=*/true);
-    const std::vector<double> db = index_a.distances(sb.points);
-    r.backward = stats_of(sb, db);
-    for (std::size_t i = 0; i < db.size(); ++i)
-      for (int v : sb.sources[i]) splat(v, db[i]);
+    {
+      const SampleSet sb = metro_samples(b, n, p.seed, 1, /*with_sources=*/true);
+      std::vector<int> closest;
+      const std::vector<double> db = index_a.distances(sb.points, &closest);
+      r.backward = stats_of(sb, db);
+      for (std::size_t i = 0; i < db.size(); ++i)
+        for (int v : sb.sources[i]) splat(v, db[i]);
+      if (p.certified) seed_input(cb, b, index_a, a, sb, db, closest, r.backward);
+    }
+    if (p.certified) {
+      certified_hausdorff(cf, cb, referenced_bbox(a).diagonal(), p, r.forward_bound, r.backward_bound);
+      r.certified = true;
+      r.max_lower = std::max(r.forward_bound.lower, r.backward_bound.lower);
+      r.max_upper = std::max(r.forward_bound.upper, r.backward_bound.upper);
+    }
   });
   r.max = std::max(r.forward.max, r.backward.max);
   const double nf = double(mean_count(r.forward)), nb = double(mean_count(r.backward));

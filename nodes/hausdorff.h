@@ -73,6 +73,26 @@ struct HausdorffParams {
   long long samples = 500000;  // samples per direction (vertices + edges + faces), >= 1
   std::uint64_t seed = 1;      // random stream of the face samples
   int threads = 0;             // 0 = all cores; does not change results
+  bool certified = true;       // also prove an upper bound (certified_hausdorff)
+  double tolerance = 0.01;     // certified: stop when upper - lower <= tolerance x lower ...
+  double tolerance_diag = 1e-6;  // ... or <= tolerance_diag x the input's bbox diagonal
+  int max_depth = 16;          // certified: 1-to-4 splits of a triangle at most (then the bound is looser)
+};
+
+//! A certified bound of one direction sup_{p in S} d(p, O) (S = source soup, O = other soup).
+struct DirectedBound {
+  double lower = 0;   //!< an exact distance d(p, O) at a point p of S (minus rounding slack)
+  double upper = 0;   //!< proven: sup_{p in S} d(p, O) <= upper (rounded up)
+  Vec3 lower_at{0, 0, 0};   //!< the point p of `lower`
+  int lower_triangle = -1;  //!< a triangle of S containing lower_at
+  int lower_closest = -1;   //!< the triangle of O closest to lower_at
+  int upper_triangle = -1;  //!< the triangle of S whose bound is `upper` (-1: upper == lower)
+  bool converged = true;    //!< false if max_depth stopped a refinement (upper is still a bound)
+  std::size_t triangles = 0;   //!< triangles of S
+  std::size_t splits = 0;      //!< 1-to-4 splits of (sub)triangles
+  std::size_t cuts = 0;        //!< plane cuts of pieces (see certified_hausdorff)
+  std::size_t queries = 0;     //!< exact closest-point queries beyond the samples
+  std::size_t rounds = 0;      //!< refinement rounds
 };
 
 struct DistanceStats {
@@ -84,7 +104,10 @@ struct DistanceStats {
 struct HausdorffResult {
   DistanceStats forward;   //!< samples on A, distances to B
   DistanceStats backward;  //!< samples on B, distances to A
-  double max = 0;          //!< max(forward.max, backward.max): the Hausdorff distance
+  double max = 0;          //!< max(forward.max, backward.max): the sampled Hausdorff distance
+  bool certified = false;  //!< the bounds below were computed (HausdorffParams::certified)
+  DirectedBound forward_bound, backward_bound;  //!< certified, A -> B and B -> A
+  double max_lower = 0, max_upper = 0;  //!< two-sided: max of the directions' lower / upper
   double mean = 0, rms = 0;  //!< over both directions' mean/RMS samples pooled
   double diag_a = 0;       //!< bbox diagonal of A (the input)
   double diag_metro = 0;   //!< Metro's normalizer, see metro_diagonal
@@ -93,6 +116,26 @@ struct HausdorffResult {
   //! samples on A, the B triangle closest to them. Its maximum is `max` exactly.
   std::vector<double> b_vertex_error;
 };
+
+//! Certified bounds of the two directed distances (branch and bound over the triangles of
+//! each source soup against the other soup's Embree index; docs/metrics.md, "Certified
+//! bounds"). `lower_*` give each direction's starting lower bound: the exact distance of every
+//! referenced vertex of the soup (indexed by point id, with its closest triangle of the other
+//! soup) and, optionally, a larger distance found at a sample (`seed_lower`, `seed_at`).
+//! Deterministic whatever the thread count. Called by hausdorff() (which reuses the sampled
+//! vertex distances).
+struct CertifiedInput {
+  const TriangleSoup* soup = nullptr;        //!< the source S
+  const ClosestPointIndex* other = nullptr;  //!< index of the other soup O
+  const TriangleSoup* other_soup = nullptr;  //!< O itself (the soup `other` was built on)
+  std::vector<double> vertex_distance;       //!< #points of S (unreferenced: any value)
+  std::vector<int> vertex_closest;           //!< #points of S: closest triangle of O
+  double seed_lower = 0;
+  Vec3 seed_at{0, 0, 0};
+  int seed_closest = -1;
+};
+void certified_hausdorff(const CertifiedInput& forward, const CertifiedInput& backward, double diag,
+                         const HausdorffParams& p, DirectedBound& fwd, DirectedBound& bwd);
 
 //! A is the input (the scan), B the output surface.
 HausdorffResult hausdorff(const TriangleSoup& a, const TriangleSoup& b,

@@ -89,21 +89,49 @@ json num_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); 
 
 json vec_json(const Vec3& p) { return json::array({p[0], p[1], p[2]}); }
 
-json distance_json(double max, double mean, double rms, double diag, double metro) {
-  auto pct = [](double x, double d) { return d > 0 ? num_or_null(100.0 * x / d) : json(nullptr); };
-  return json{{"max_abs", max},          {"mean_abs", mean},         {"rms_abs", rms},
-              {"max_pct_diag", pct(max, diag)},   {"mean_pct_diag", pct(mean, diag)},
-              {"rms_pct_diag", pct(rms, diag)},   {"max_pct_metro", pct(max, metro)},
-              {"mean_pct_metro", pct(mean, metro)}, {"rms_pct_metro", pct(rms, metro)}};
+// name_abs, name_pct_diag, name_pct_metro of a distance x into j
+void put_distance(json& j, const std::string& name, double x, double diag, double metro) {
+  auto pct = [](double v, double d) { return d > 0 ? num_or_null(100.0 * v / d) : json(nullptr); };
+  j[name + "_abs"] = num_or_null(x);
+  j[name + "_pct_diag"] = pct(x, diag);
+  j[name + "_pct_metro"] = pct(x, metro);
 }
 
-json direction_json(const DistanceStats& s, double diag, double metro) {
-  json j = distance_json(s.max, s.mean, s.rms, diag, metro);
+void put_null_distance(json& j, const std::string& name) {
+  j[name + "_abs"] = nullptr;
+  j[name + "_pct_diag"] = nullptr;
+  j[name + "_pct_metro"] = nullptr;
+}
+
+json sampled_json(double max, double mean, double rms, double diag, double metro) {
+  json j;
+  put_distance(j, "max_sampled", max, diag, metro);
+  put_distance(j, "mean", mean, diag, metro);
+  put_distance(j, "rms", rms, diag, metro);
+  return j;
+}
+
+json direction_json(const DistanceStats& s, const DirectedBound* b, double diag, double metro) {
+  json j = sampled_json(s.max, s.mean, s.rms, diag, metro);
   j["samples"] = s.samples;
   j["vertex_samples"] = s.vertex_samples;
   j["edge_samples"] = s.edge_samples;
   j["face_samples"] = s.face_samples;
-  j["max_at"] = vec_json(s.max_at);
+  j["max_sampled_at"] = vec_json(s.max_at);
+  if (b) {
+    put_distance(j, "max_lower", b->lower, diag, metro);
+    put_distance(j, "max_upper", b->upper, diag, metro);
+    j["max_lower_at"] = vec_json(b->lower_at);
+    j["max_lower_triangle"] = b->lower_triangle;
+    j["max_lower_closest"] = b->lower_closest;
+    j["max_upper_triangle"] = b->upper_triangle >= 0 ? json(b->upper_triangle) : json(nullptr);
+    j["certified"] = json{{"converged", b->converged}, {"triangles", b->triangles},
+                          {"splits", b->splits},       {"cuts", b->cuts},
+                          {"queries", b->queries},     {"rounds", b->rounds}};
+  } else {
+    put_null_distance(j, "max_lower");
+    put_null_distance(j, "max_upper");
+  }
   return j;
 }
 
@@ -139,6 +167,9 @@ MetricsResult compute_metrics(const TriMesh& mesh, const MultiresSurface* surfac
   if (p.samples < 1) {
     throw InvalidInput("metrics: samples must be >= 1, got " + std::to_string(p.samples));
   }
+  if (!(p.tolerance > 0 && p.tolerance <= 1)) {
+    throw InvalidInput("metrics: tolerance must be in (0, 1], got " + std::to_string(p.tolerance));
+  }
   if (surface && !output && (surface->levels.empty() || surface->levels.back().faces.empty())) {
     throw InvalidInput("metrics: the MultiresSurface on 'surface' has no levels or an empty "
                        "finest level; check the resample node");
@@ -162,6 +193,14 @@ MetricsResult compute_metrics(const TriMesh& mesh, const MultiresSurface* surfac
     out.triangles = level_triangles(*surface, int(surface->levels.size()) - 1, fine.points);
     out_source = "surface";
   }
+  // which triangulation is measured: the finest level's own split (the triangles its .ply
+  // export and resample's `finest` carry), or the shorter diagonal of split_quads
+  m["output_triangulation"] =
+      output ? json("output mesh as given")
+             : surface ? json(surface->finest_split.size() == surface->levels.back().faces.size()
+                                  ? "finest_split: quad i gives triangles 2i, 2i+1 along its stored diagonal"
+                                  : "split_quads: quad i gives triangles 2i, 2i+1 along its shorter diagonal")
+                       : json(nullptr);
   const bool have_out = !out_source.empty();
   if (have_out && out.triangles.empty()) {
     throw InvalidInput("metrics: the output mesh has no faces; check the node feeding 'output'");
@@ -176,14 +215,43 @@ MetricsResult compute_metrics(const TriMesh& mesh, const MultiresSurface* surfac
     hp.samples = p.samples;
     hp.seed = static_cast<std::uint64_t>(p.seed);
     hp.threads = p.threads;
+    hp.certified = p.certified;
+    hp.tolerance = p.tolerance;
     const HausdorffResult h = hausdorff(in, out, hp);
-    json hj = distance_json(h.max, h.mean, h.rms, h.diag_a, h.diag_metro);
+    json hj = sampled_json(h.max, h.mean, h.rms, h.diag_a, h.diag_metro);
+    if (h.certified) {
+      put_distance(hj, "max_lower", h.max_lower, h.diag_a, h.diag_metro);
+      put_distance(hj, "max_upper", h.max_upper, h.diag_a, h.diag_metro);
+      // where the two-sided maximum sits: the direction whose lower bound is the largest
+      const bool fwd = h.forward_bound.lower >= h.backward_bound.lower;
+      const DirectedBound& b = fwd ? h.forward_bound : h.backward_bound;
+      const bool up_fwd = h.forward_bound.upper >= h.backward_bound.upper;
+      const DirectedBound& u = up_fwd ? h.forward_bound : h.backward_bound;
+      hj["max_at"] = json{{"direction", fwd ? "forward" : "backward"},
+                          {"point", vec_json(b.lower_at)},
+                          {"triangle", b.lower_triangle},
+                          {"surface", fwd ? "input" : "output"},
+                          {"closest_triangle", b.lower_closest}};
+      hj["max_upper_at"] = json{{"direction", up_fwd ? "forward" : "backward"},
+                                {"triangle", u.upper_triangle >= 0 ? json(u.upper_triangle) : json(b.lower_triangle)},
+                                {"surface", up_fwd ? "input" : "output"}};
+      hj["certified"] = json{{"tolerance", p.tolerance},
+                             {"tolerance_diag", hp.tolerance_diag},
+                             {"max_depth", hp.max_depth},
+                             {"converged", h.forward_bound.converged && h.backward_bound.converged}};
+    } else {
+      put_null_distance(hj, "max_lower");
+      put_null_distance(hj, "max_upper");
+      hj["max_at"] = nullptr;
+      hj["max_upper_at"] = nullptr;
+      hj["certified"] = nullptr;
+    }
     hj["diag"] = h.diag_a;
     hj["metro_diag"] = h.diag_metro;
     hj["samples"] = p.samples;
     hj["seed"] = p.seed;
-    hj["forward"] = direction_json(h.forward, h.diag_a, h.diag_metro);
-    hj["backward"] = direction_json(h.backward, h.diag_a, h.diag_metro);
+    hj["forward"] = direction_json(h.forward, h.certified ? &h.forward_bound : nullptr, h.diag_a, h.diag_metro);
+    hj["backward"] = direction_json(h.backward, h.certified ? &h.backward_bound : nullptr, h.diag_a, h.diag_metro);
     m["hausdorff"] = hj;
     res.error.points = out.points;
     res.error.triangles = out.triangles;
@@ -284,8 +352,8 @@ NodeSpec make_metrics_spec() {
   const MetricsParams d;
   NodeSpec s;
   s.type = "metrics";
-  s.version = 4;  // 2: two-sided error field; 3: at least half the samples on edges and faces; 4: non-convex quads split through their reflex corner
-  s.doc = "Hausdorff distance (Metro-style), volume ratio, face counts, M_H0 shape/valence "
+  s.version = 5;  // 2: two-sided error field; 3: at least half the samples on edges and faces; 4: non-convex quads split through their reflex corner; 5: certified bounds
+  s.doc = "Hausdorff distance (certified bounds and Metro-style samples), volume ratio, face counts, M_H0 shape/valence "
           "histograms of an output surface against the input mesh";
   s.inputs = {
       {"mesh", "TriMesh", "the input (scan)", false},
@@ -306,23 +374,33 @@ NodeSpec make_metrics_spec() {
                          "random stream of the area-uniform samples"),
       ParamSpec::integer("threads", d.threads, 0, 1024, "0 = all cores; does not change results")
           .no_effect(),
+      ParamSpec::boolean("certified", d.certified,
+                         "prove an upper bound of the Hausdorff distance (max_upper) by branch and bound"),
+      ParamSpec::real("tolerance", d.tolerance, 1e-6, 1,
+                      "certified bracket: upper - lower <= tolerance x lower (or 1e-6 of the diagonal)"),
   };
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
     MetricsParams p;
     p.samples = ps.get_int("samples");
     p.seed = ps.get_int("seed");
     p.threads = static_cast<int>(ps.get_int("threads"));
+    p.certified = ps.get_bool("certified");
+    p.tolerance = ps.get_real("tolerance");
     MetricsResult r = compute_metrics(in.get<TriMesh>("mesh"), in.get_opt<MultiresSurface>("surface"),
                                       in.get_opt<QuadMesh>("quads"), in.get_opt<PolyMesh>("coarse"),
                                       in.get_opt<TriMesh>("output"), p);
     if (r.metrics["hausdorff"].is_object()) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "Hausdorff max %.4g (%.4f %% of diag), RMS %.4g",
-                    r.metrics["hausdorff"]["max_abs"].get<double>(),
-                    r.metrics["hausdorff"]["max_pct_diag"].is_number()
-                        ? r.metrics["hausdorff"]["max_pct_diag"].get<double>()
-                        : 0.0,
-                    r.metrics["hausdorff"]["rms_abs"].get<double>());
+      const json& h = r.metrics["hausdorff"];
+      auto num = [](const json& v) { return v.is_number() ? v.get<double>() : 0.0; };
+      char buf[200];
+      if (h["max_upper_abs"].is_number())
+        std::snprintf(buf, sizeof buf,
+                      "Hausdorff <= %.4g (%.4f %% of diag, certified; >= %.4f %%), sampled max %.4f %%, RMS %.4g",
+                      num(h["max_upper_abs"]), num(h["max_upper_pct_diag"]), num(h["max_lower_pct_diag"]),
+                      num(h["max_sampled_pct_diag"]), num(h["rms_abs"]));
+      else
+        std::snprintf(buf, sizeof buf, "Hausdorff sampled max %.4g (%.4f %% of diag), RMS %.4g",
+                      num(h["max_sampled_abs"]), num(h["max_sampled_pct_diag"]), num(h["rms_abs"]));
       ctx.log(buf);
     }
     auto metrics = std::make_shared<Metrics>();

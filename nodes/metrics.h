@@ -1,6 +1,7 @@
 #pragma once
 //! The metrics node (report section 5, Table 1): measures an output surface against the
-//! input scan. Hausdorff distance (Metro-style, see nodes/hausdorff.h), volume ratio
+//! input scan. Hausdorff distance (certified bounds and Metro-style samples, see
+//! nodes/hausdorff.h), volume ratio
 //! V(output)/V(input) for closed meshes, face counts (#F, #CF, per level), and the M_H0
 //! histograms of shape numbers H_S and valences H_V. Every key is documented in
 //! docs/metrics.md. Deterministic whatever the thread count.
@@ -42,6 +43,8 @@ struct MetricsParams {
   long long samples = 500000;  // Hausdorff samples per direction (vertices+edges+faces), [1, 1e8]
   long long seed = 1;          // random stream of the area samples, [0, 2^53]
   int threads = 0;             // 0 = all cores; does not change results
+  bool certified = true;       // prove an upper bound of the Hausdorff distance (max_upper)
+  double tolerance = 0.01;     // certified bracket: upper - lower <= tolerance x lower, (0, 1]
 };
 
 struct MetricsResult {

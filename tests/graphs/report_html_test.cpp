@@ -51,7 +51,8 @@ TEST(ReportHtml, RendersInHeadlessChromiumWithMetricsHistogramsAndRenders) {
   // the parsed document: the metrics table, both histograms, the renders
   EXPECT_NE(dom.find("<h2>Metrics: metrics.metrics</h2>"), std::string::npos) << dom.substr(0, 2000);
   EXPECT_GE(count(dom, "<table class=\"metrics\">"), 1u);
-  EXPECT_NE(dom.find("max_pct_diag"), std::string::npos);
+  EXPECT_NE(dom.find("max_upper_pct_diag"), std::string::npos);
+  EXPECT_NE(dom.find("max_sampled_pct_diag"), std::string::npos);
   EXPECT_NE(dom.find("volume_ratio"), std::string::npos);
   EXPECT_GE(count(dom, "<svg"), 2u);
   EXPECT_NE(dom.find("shape_histogram"), std::string::npos);

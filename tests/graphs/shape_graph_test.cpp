@@ -57,12 +57,17 @@ TEST(ShapeGraph, RunsOnEveryMeshInData) {
     EXPECT_EQ(row["clean.report.failing"].get<int>(), 0);
     const double cf = row["metrics.metrics.coarse_faces"].get<double>();
     EXPECT_GT(cf, 3);
-    const double hd = row["metrics.metrics.hausdorff.max_pct_diag"].get<double>();
-    std::printf("%s: %d coarse faces, Hausdorff max %.4f %% of the diagonal\n",
-                row["inputs.mesh"].get<std::string>().c_str(), int(cf), hd);
+    const double hd = row["metrics.metrics.hausdorff.max_upper_pct_diag"].get<double>();
+    const double lo = row["metrics.metrics.hausdorff.max_lower_pct_diag"].get<double>();
+    const double sampled = row["metrics.metrics.hausdorff.max_sampled_pct_diag"].get<double>();
+    std::printf("%s: %d coarse faces, Hausdorff in [%.4f, %.4f] %% of the diagonal (sampled %.4f)\n",
+                row["inputs.mesh"].get<std::string>().c_str(), int(cf), lo, hd, sampled);
     EXPECT_GT(hd, 0);
-    // percent of the diagonal (10^5 samples): a regression bound above the largest value of
-    // session 4, bunny_small's 0.30 % (3,674 faces; the others 0.10-0.21 %, docs/table1.md)
+    EXPECT_LE(sampled, lo * (1 + 1e-9));  // the samples' maximum is a lower bound
+    EXPECT_LE(lo, hd);
+    EXPECT_LE(hd - lo, 0.0101 * lo);
+    // percent of the diagonal (certified upper bound): a regression bound above bunny_small's
+    // value (3,674 faces, the largest; docs/table1.md)
     EXPECT_LT(hd, 0.4);
     const auto& vr = row["metrics.metrics.volume_ratio"];
     if (vr.is_number()) {  // closed meshes

@@ -302,3 +302,180 @@ TEST(Hausdorff, RejectsBadInput) {
   nan.points[0][1] = std::nan("");
   EXPECT_THROW(hausdorff(s, nan), InvalidInput);
 }
+
+// ---------------------------------------------------------------------------------------
+// certified bounds
+
+namespace {
+
+// the bracket [lower, upper] holds `exact` and is at most `rel` of it wide
+void expect_bracket(double lower, double upper, double exact, double rel, const char* what) {
+  EXPECT_LE(lower, exact * (1 + 1e-12)) << what;
+  EXPECT_GE(upper, exact * (1 - 1e-12)) << what;
+  EXPECT_LE(upper - lower, rel * exact) << what << ": [" << lower << ", " << upper << "]";
+}
+
+// a grid of [x0, x1] x [0, 1] at height z
+TriangleSoup strip(double x0, double x1, int nx, int ny, double z) {
+  TriangleSoup s = grid(1, 0);
+  s.points.clear();
+  s.triangles.clear();
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) s.points.push_back({x0 + (x1 - x0) * i / nx, double(j) / ny, z});
+  auto id = [nx](int i, int j) { return j * (nx + 1) + i; };
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      s.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      s.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return s;
+}
+
+TriangleSoup concat(const TriangleSoup& a, const TriangleSoup& b) {
+  TriangleSoup s = a;
+  const int off = int(a.points.size());
+  s.points.insert(s.points.end(), b.points.begin(), b.points.end());
+  for (auto t : b.triangles) s.triangles.push_back({t[0] + off, t[1] + off, t[2] + off});
+  return s;
+}
+
+}  // namespace
+
+TEST(CertifiedHausdorff, ScaledSphereIsBracketed) {
+  // The construction of ScaledSphereKnownAnswer: P and 1.01 P with the same triangulation,
+  // two-sided distance exactly 0.01 r (reached at the scaled vertices, backward).
+  const double r = 2.5;
+  const TriangleSoup a = icosphere(3, r);
+  TriangleSoup b = a;
+  for (auto& p : b.points) p *= 1.01;
+  HausdorffParams hp;
+  hp.samples = 5000;
+  const HausdorffResult h = hausdorff(a, b, hp);
+  ASSERT_TRUE(h.certified);
+  expect_bracket(h.max_lower, h.max_upper, 0.01 * r, 0.01, "two-sided");
+  expect_bracket(h.backward_bound.lower, h.backward_bound.upper, 0.01 * r, 0.01, "backward");
+  // forward: sup over P of d(., 1.01 P) < 0.01 r, and its bound may not exceed the two-sided one
+  EXPECT_LE(h.forward_bound.lower, h.forward_bound.upper);
+  EXPECT_LE(h.forward_bound.upper, h.max_upper);
+  EXPECT_TRUE(h.forward_bound.converged && h.backward_bound.converged);
+}
+
+TEST(CertifiedHausdorff, BumpedPlaneIsBracketed) {
+  // A: the flat unit square (13 x 13 grid); B: an 8 x 8 grid with one interior vertex raised
+  // by h. The apex is h from the plane of A and projects inside it; every other point of B is
+  // closer (B lies between z = 0 and z = h), and every point of A is within h of B (the point
+  // under it at most h below B's tent): the distance is exactly h, reached at the apex.
+  const double hgt = 0.07;
+  const TriangleSoup a = grid(13, 0.0);
+  TriangleSoup b = grid(8, 0.0);
+  b.points[4 * 9 + 3][2] = hgt;  // vertex (3/8, 4/8)
+  HausdorffParams hp;
+  hp.samples = 2000;
+  const HausdorffResult h = hausdorff(a, b, hp);
+  expect_bracket(h.max_lower, h.max_upper, hgt, 0.01, "two-sided");
+  expect_bracket(h.backward_bound.lower, h.backward_bound.upper, hgt, 0.01, "backward");
+  EXPECT_LE(h.forward_bound.upper, hgt * 1.01);
+  EXPECT_NEAR(h.backward_bound.lower_at[0], 3.0 / 8, 1e-12);
+  EXPECT_NEAR(h.backward_bound.lower_at[1], 4.0 / 8, 1e-12);
+}
+
+TEST(CertifiedHausdorff, SpikeOfTheInputIsBracketed) {
+  // A spike of the input (height 0.3 over a 20 x 20 grid) that the flat output misses: the
+  // forward distance is exactly the spike's height, at its tip.
+  TriangleSoup a = grid(20, 0.0);
+  a.points[10 * 21 + 7][2] = 0.3;
+  const TriangleSoup b = grid(6, 0.0);
+  HausdorffParams hp;
+  hp.samples = 3000;
+  const HausdorffResult h = hausdorff(a, b, hp);
+  expect_bracket(h.forward_bound.lower, h.forward_bound.upper, 0.3, 0.01, "forward");
+  expect_bracket(h.max_lower, h.max_upper, 0.3, 0.01, "two-sided");
+  EXPECT_LE(h.backward_bound.upper, h.max_upper);
+}
+
+TEST(CertifiedHausdorff, MaximumBetweenTheSamplesIsFound) {
+  // B = the unit square with the strip 0.4 < x < 0.6 cut out; A = the whole square on a 7 x 7
+  // grid (no vertex on x = 0.5). The forward distance is 0.1, reached on the line x = 0.5,
+  // which no vertex sample touches: the lower bound has to come from the refinement.
+  const TriangleSoup a = grid(7, 0.0);
+  const TriangleSoup b = concat(strip(0.0, 0.4, 4, 5, 0.0), strip(0.6, 1.0, 4, 5, 0.0));
+  HausdorffParams hp;
+  hp.samples = 100;
+  const HausdorffResult h = hausdorff(a, b, hp);
+  EXPECT_LT(h.forward.max, 0.099);  // the samples miss it
+  expect_bracket(h.forward_bound.lower, h.forward_bound.upper, 0.1, 0.01, "forward");
+  EXPECT_NEAR(h.forward_bound.lower_at[0], 0.5, 0.002);
+  // B lies in A's plane, inside it: its direction is 0, proven only below the two-sided bound
+  EXPECT_EQ(h.backward_bound.lower, 0.0);
+  EXPECT_LE(h.backward_bound.upper, h.max_upper);
+}
+
+TEST(CertifiedHausdorff, UpperBoundsEveryBruteForceDistance) {
+  // jittered meshes with different triangulations; dense random points on each side, their
+  // exact distance by brute force over all triangles of the other side
+  struct Case {
+    TriangleSoup a, b;
+  };
+  std::vector<Case> cases;
+  cases.push_back({grid(9, 0.0, 0.04, 3), grid(6, 0.01, 0.04, 4)});
+  TriangleSoup s2 = icosphere(2, 1.0);
+  std::mt19937_64 g(7);
+  std::uniform_real_distribution<double> u(-0.04, 0.04);
+  for (auto& p : s2.points) p += Vec3(u(g), u(g), u(g));
+  cases.push_back({icosphere(1, 1.03), s2});
+  for (const auto& c : cases) {
+    HausdorffParams hp;
+    hp.samples = 500;
+    const HausdorffResult h = hausdorff(c.a, c.b, hp);
+    ASSERT_TRUE(h.certified);
+    const std::pair<const TriangleSoup*, const TriangleSoup*> dirs[2] = {{&c.a, &c.b}, {&c.b, &c.a}};
+    const DirectedBound* bounds[2] = {&h.forward_bound, &h.backward_bound};
+    EXPECT_LE(h.max_upper - h.max_lower, 0.01 * h.max_lower);
+    for (int k = 0; k < 2; ++k) {
+      const DirectedBound& bd = *bounds[k];
+      EXPECT_LE(bd.lower, bd.upper);
+      EXPECT_LE(bd.upper, h.max_upper);
+      // the lower bound is a real distance at a point of the source
+      EXPECT_NEAR(brute_force_distance(bd.lower_at, *dirs[k].second), bd.lower, 1e-9);
+      EXPECT_LT(brute_force_distance(bd.lower_at, *dirs[k].first), 1e-12);
+      std::mt19937_64 rg(100 + k);
+      const TriangleSoup& s = *dirs[k].first;
+      double worst = 0;
+      for (int i = 0; i < 20000; ++i) {
+        const auto& f = s.triangles[rg() % s.triangles.size()];
+        const double r1 = std::sqrt(double(rg() >> 11) * 0x1.0p-53), r2 = double(rg() >> 11) * 0x1.0p-53;
+        const Vec3 p = s.points[f[0]] * (1 - r1) + s.points[f[1]] * (r1 * (1 - r2)) + s.points[f[2]] * (r1 * r2);
+        worst = std::max(worst, brute_force_distance(p, *dirs[k].second));
+      }
+      EXPECT_LE(worst, bd.upper) << "direction " << k;
+      EXPECT_GE(worst, 0.9 * bd.lower) << "direction " << k;  // the points get close to it
+    }
+  }
+}
+
+TEST(CertifiedHausdorff, SameBoundsWithOneAndTwoThreads) {
+  const TriangleSoup a = load("bunny_small.obj");
+  TriangleSoup b = a;
+  std::mt19937_64 g(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double amp = 0.003 * referenced_bbox(a).diagonal();
+  for (auto& p : b.points) p += Vec3(u(g), u(g), u(g)) * amp;
+  HausdorffParams hp;
+  hp.samples = 20000;
+  hp.threads = 1;
+  const HausdorffResult h1 = hausdorff(a, b, hp);
+  hp.threads = 2;
+  const HausdorffResult h2 = hausdorff(a, b, hp);
+  for (auto [x, y] : {std::pair{&h1.forward_bound, &h2.forward_bound}, {&h1.backward_bound, &h2.backward_bound}}) {
+    EXPECT_EQ(x->lower, y->lower);
+    EXPECT_EQ(x->upper, y->upper);
+    EXPECT_EQ(x->lower_at, y->lower_at);
+    EXPECT_EQ(x->upper_triangle, y->upper_triangle);
+    EXPECT_EQ(x->splits, y->splits);
+    EXPECT_EQ(x->cuts, y->cuts);
+    EXPECT_EQ(x->queries, y->queries);
+  }
+  EXPECT_LE(h1.max_lower, h1.max_upper);
+  // the samples' maximum is where the lower bound starts (less the rounding slack)
+  EXPECT_GE(h1.max_lower, h1.max * (1 - 1e-9));
+}

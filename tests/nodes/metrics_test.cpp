@@ -103,25 +103,35 @@ TEST(Metrics, ScaledCubeAgainstCube) {
   EXPECT_NEAR(m["volume"]["input"]["volume"].get<double>(), 1.0, 1e-15);
   const json& h = m["hausdorff"];
   // the far corner (1,1,1) -> (1.1,1.1,1.1): backward max = 0.1 sqrt(3); forward 0.1 at most
-  EXPECT_NEAR(h["max_abs"].get<double>(), 0.1 * std::sqrt(3.0), 1e-14);
-  EXPECT_NEAR(h["backward"]["max_abs"].get<double>(), 0.1 * std::sqrt(3.0), 1e-14);
-  EXPECT_NEAR(h["forward"]["max_abs"].get<double>(), 0.1, 1e-14);
-  EXPECT_NEAR(h["max_pct_diag"].get<double>(), 100 * 0.1 * std::sqrt(3.0) / std::sqrt(3.0), 1e-12);
-  EXPECT_LT(h["max_pct_metro"].get<double>(), h["max_pct_diag"].get<double>());
-  for (const char* k : {"max_abs", "mean_abs", "rms_abs", "max_pct_diag", "mean_pct_diag",
-                        "rms_pct_diag", "max_pct_metro"}) {
+  EXPECT_NEAR(h["max_sampled_abs"].get<double>(), 0.1 * std::sqrt(3.0), 1e-14);
+  EXPECT_NEAR(h["backward"]["max_sampled_abs"].get<double>(), 0.1 * std::sqrt(3.0), 1e-14);
+  EXPECT_NEAR(h["forward"]["max_sampled_abs"].get<double>(), 0.1, 1e-14);
+  EXPECT_NEAR(h["max_sampled_pct_diag"].get<double>(), 100 * 0.1 * std::sqrt(3.0) / std::sqrt(3.0), 1e-12);
+  EXPECT_LT(h["max_sampled_pct_metro"].get<double>(), h["max_sampled_pct_diag"].get<double>());
+  // certified: the far corner is the maximum, bracketed within 1 %
+  EXPECT_LE(h["max_lower_abs"].get<double>(), 0.1 * std::sqrt(3.0) * (1 + 1e-12));
+  EXPECT_GE(h["max_upper_abs"].get<double>(), 0.1 * std::sqrt(3.0));
+  EXPECT_LE(h["max_upper_abs"].get<double>() - h["max_lower_abs"].get<double>(),
+            0.01 * h["max_lower_abs"].get<double>());
+  EXPECT_EQ(h["max_at"]["direction"], "backward");
+  EXPECT_EQ(h["max_at"]["surface"], "output");
+  EXPECT_NEAR(h["max_at"]["point"][0].get<double>(), 1.1, 1e-12);
+  EXPECT_TRUE(h["certified"]["converged"].get<bool>());
+  for (const char* k : {"max_sampled_abs", "mean_abs", "rms_abs", "max_sampled_pct_diag", "mean_pct_diag",
+                        "rms_pct_diag", "max_sampled_pct_metro", "max_lower_abs", "max_upper_abs",
+                        "max_lower_pct_diag", "max_upper_pct_diag", "max_upper_pct_metro"}) {
     EXPECT_TRUE(h[k].is_number()) << k;
     EXPECT_TRUE(h["forward"][k].is_number()) << k;
     EXPECT_TRUE(h["backward"][k].is_number()) << k;
   }
   EXPECT_LE(h["mean_abs"].get<double>(), h["rms_abs"].get<double>());
-  EXPECT_LE(h["rms_abs"].get<double>(), h["max_abs"].get<double>());
+  EXPECT_LE(h["rms_abs"].get<double>(), h["max_sampled_abs"].get<double>());
   EXPECT_EQ(h["forward"]["samples"], 20000);
   // error field: the output's vertices, each the largest error of the samples around it
   ASSERT_EQ(r.error.points.size(), 8u);
   ASSERT_EQ(r.error.error.size(), 8u);
   EXPECT_EQ(r.error.triangles.size(), 12u);
-  EXPECT_EQ(*std::max_element(r.error.error.begin(), r.error.error.end()), h["max_abs"].get<double>());
+  EXPECT_EQ(*std::max_element(r.error.error.begin(), r.error.error.end()), h["max_sampled_abs"].get<double>());
   EXPECT_NEAR(r.error.error[7], 0.1 * std::sqrt(3.0), 1e-14);  // (1.1,1.1,1.1)
   // (0,0,0) stays put, but its faces move away from the input towards their far corners
   EXPECT_GT(r.error.error[0], 0.0);
@@ -147,7 +157,7 @@ TEST(Metrics, SurfaceQuadsAndCoarse) {
   EXPECT_EQ(m["output_faces"], 48);  // 24 quads split
   EXPECT_EQ(m["coarse_faces"], 6);
   EXPECT_EQ(m["level_faces"], json::array({6, 24}));
-  EXPECT_NEAR(m["hausdorff"]["max_abs"].get<double>(), 0.0, 1e-15);  // the same surface
+  EXPECT_NEAR(m["hausdorff"]["max_sampled_abs"].get<double>(), 0.0, 1e-15);  // the same surface
   EXPECT_NEAR(m["volume_ratio"].get<double>(), 1.0, 1e-15);
   EXPECT_EQ(m["h0_source"], "quads");
   EXPECT_EQ(m["shape_histogram"]["counts"], json::array({6, 0, 0, 0, 0, 0}));
@@ -181,7 +191,11 @@ TEST(Metrics, OpenInputHasNoVolumeRatio) {
   EXPECT_TRUE(r.metrics["volume_ratio"].is_null());
   EXPECT_EQ(r.metrics["volume_ratio_reason"], "input not closed: 32 boundary edges");
   EXPECT_FALSE(r.metrics["volume"]["input"]["closed"].get<bool>());
-  EXPECT_NEAR(r.metrics["hausdorff"]["max_abs"].get<double>(), 0.25, 1e-14);
+  EXPECT_NEAR(r.metrics["hausdorff"]["max_sampled_abs"].get<double>(), 0.25, 1e-14);
+  // parallel planes 0.25 apart: the certified bracket holds 0.25 and is within 1 %
+  EXPECT_LE(r.metrics["hausdorff"]["max_lower_abs"].get<double>(), 0.25);
+  EXPECT_GE(r.metrics["hausdorff"]["max_upper_abs"].get<double>(), 0.25);
+  EXPECT_LE(r.metrics["hausdorff"]["max_upper_abs"].get<double>(), 0.25 * 1.01);
   EXPECT_NEAR(r.metrics["hausdorff"]["mean_abs"].get<double>(), 0.25, 1e-14);
 }
 
@@ -332,7 +346,7 @@ TEST(MetricsNode, SameNumbersWithOneAndTwoThreads) {
   }
   EXPECT_EQ(results[0].dump(), results[1].dump());
   EXPECT_NEAR(results[0]["volume_ratio"].get<double>(), 1.01 * 1.01 * 1.01, 1e-9);
-  EXPECT_GT(results[0]["hausdorff"]["max_abs"].get<double>(), 0);
+  EXPECT_GT(results[0]["hausdorff"]["max_upper_abs"].get<double>(), 0);
 }
 
 TEST(MetricsNode, Catalogue) {
