@@ -28,6 +28,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
 
 #include "framework/errors.h"
 #include "nodes/hausdorff.h"
@@ -37,7 +38,8 @@ namespace patina {
 namespace {
 
 constexpr int kMaxCorners = 16;     // corners of a piece (each cut adds at most one)
-constexpr int kMaxPieces = 96;      // pieces checked per triangle before it is split instead
+constexpr int kMaxPieces = 256;     // pieces checked per triangle before it is split instead
+constexpr int kMaxStack = 64;       // pieces waiting (depth of the cuts)
 constexpr int kMaxAttempts = 6;     // candidate triangles tried per piece
 constexpr std::size_t kMaxItems = std::size_t(1) << 23;  // triangles alive in one round
 
@@ -94,7 +96,8 @@ struct RoundResult {
 
 class Checker {
  public:
-  Checker(const CertifiedInput& in) : soup_(*in.soup), other_(*in.other), o_(*in.other_soup) {}
+  Checker(const CertifiedInput& in, const std::vector<int>& adj)
+      : soup_(*in.soup), other_(*in.other), o_(*in.other_soup), adj_(adj) {}
 
   double dist(const Vec3& x, int t) const {
     const auto& f = o_.triangles[t];
@@ -156,7 +159,7 @@ class Checker {
     if (cb <= thr) return true;
     if (t0 < 0) return false;
     // pieces, depth first (a fixed order: the result does not depend on timing)
-    std::array<Piece, 24> stack;
+    std::array<Piece, kMaxStack> stack;
     int top = 0;
     stack[top].v[0] = it.v[0];
     stack[top].v[1] = it.v[1];
@@ -186,75 +189,87 @@ class Checker {
           done = true;
           break;
         }
+        // the Voronoi-prism planes of t (through an edge, perpendicular to t): cut along the
+        // one the piece reaches furthest beyond while keeping corners inside; a piece wholly
+        // beyond one moves on to the neighbour across that edge
+        const auto& f = o_.triangles[t];
+        const Vec3 P[3] = {o_.points[f[0]], o_.points[f[1]], o_.points[f[2]]};
+        const Vec3 n = OpenMesh::cross(P[1] - P[0], P[2] - P[0]);
+        int cut_edge = -1, out_edge = -1;
+        double cut_reach = 0, out_reach = 0;
+        std::array<double, kMaxCorners> s_cut{};
+        Vec3 m_cut{0, 0, 0};
+        if (n.sqrnorm() > 0) {
+          for (int e = 0; e < 3; ++e) {
+            const Vec3& a = P[e];
+            Vec3 m = OpenMesh::cross(P[(e + 1) % 3] - a, n);
+            if (OpenMesh::dot(P[(e + 2) % 3] - a, m) > 0) m = -m;
+            const double len = m.norm();
+            if (!(len > 0)) continue;
+            m /= len;
+            std::array<double, kMaxCorners> sv;
+            double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+            for (int i = 0; i < k.n; ++i) {
+              sv[i] = OpenMesh::dot(k.v[i] - a, m);
+              lo = std::min(lo, sv[i]);
+              hi = std::max(hi, sv[i]);
+            }
+            if (!(hi > 0)) continue;
+            if (lo < 0) {
+              if (hi > cut_reach) {
+                cut_reach = hi;
+                cut_edge = e;
+                s_cut = sv;
+                m_cut = m;
+              }
+            } else if (lo > out_reach) {
+              out_reach = lo;
+              out_edge = e;
+            }
+          }
+        }
+        if (out_edge >= 0) {  // wholly beyond an edge: the neighbour there
+          const int nb = adj_[3 * t + out_edge];
+          if (nb >= 0 && nb != t) {
+            k.hint = nb;
+            continue;
+          }
+        }
+        if (cut_edge >= 0) {
+          Piece in, out;
+          bool overflow = false;
+          auto push = [&](Piece& q, const Vec3& p) {
+            if (q.n == kMaxCorners) overflow = true;
+            else q.v[q.n++] = p;
+          };
+          for (int i = 0; i < k.n && !overflow; ++i) {
+            const int j = (i + 1) % k.n;
+            if (s_cut[i] <= 0) push(in, k.v[i]);
+            if (s_cut[i] >= 0) push(out, k.v[i]);
+            if ((s_cut[i] < 0 && s_cut[j] > 0) || (s_cut[i] > 0 && s_cut[j] < 0)) {
+              const Vec3 p = k.v[i] + (k.v[j] - k.v[i]) * (s_cut[i] / (s_cut[i] - s_cut[j]));
+              push(in, p);
+              push(out, p);
+            }
+          }
+          if (overflow || top + 2 > kMaxStack) return false;
+          const int nb = adj_[3 * t + cut_edge];
+          in.hint = t;
+          out.hint = nb >= 0 ? nb : t;
+          stack[top++] = out;
+          stack[top++] = in;
+          ++acc.cuts;
+          done = true;
+          break;
+        }
+        // nothing to cut along: the worst corner's own closest triangle
         const Vec3 x = k.v[worst];
         int tq = -1;
         const double dq = other_.distance_hinted(x, t, &tq);
         ++acc.queries;
         acc.lower.offer(dq, key, x, tq, it.base);
-        if (dq > thr) return false;  // a real distance above thr: L must grow first
-        // the Voronoi-prism plane of t that x lies furthest beyond
-        const auto& f = o_.triangles[t];
-        const Vec3 P[3] = {o_.points[f[0]], o_.points[f[1]], o_.points[f[2]]};
-        const Vec3 n = OpenMesh::cross(P[1] - P[0], P[2] - P[0]);
-        int edge = -1;
-        Vec3 m_best{0, 0, 0};
-        double viol = 0;
-        if (n.sqrnorm() > 0) {
-          for (int e = 0; e < 3; ++e) {
-            const Vec3& a = P[e];
-            const Vec3 ab = P[(e + 1) % 3] - a;
-            Vec3 m = OpenMesh::cross(ab, n);
-            if (OpenMesh::dot(P[(e + 2) % 3] - a, m) > 0) m = -m;
-            const double len = m.norm();
-            if (!(len > 0)) continue;
-            const double s = OpenMesh::dot(x - a, m) / len;
-            if (s > viol) {
-              viol = s;
-              edge = e;
-              m_best = m;
-            }
-          }
-        }
-        bool cut = false;
-        if (edge >= 0) {
-          const Vec3& a = P[edge];
-          std::array<double, kMaxCorners> s;
-          bool neg = false;
-          for (int i = 0; i < k.n; ++i) {
-            s[i] = OpenMesh::dot(k.v[i] - a, m_best);
-            neg |= s[i] < 0;
-          }
-          if (neg) {
-            Piece in, out;
-            bool overflow = false;
-            for (int i = 0; i < k.n && !overflow; ++i) {
-              const int j = (i + 1) % k.n;
-              auto push = [&](Piece& q, const Vec3& p) {
-                if (q.n == kMaxCorners) overflow = true;
-                else q.v[q.n++] = p;
-              };
-              if (s[i] <= 0) push(in, k.v[i]);
-              if (s[i] >= 0) push(out, k.v[i]);
-              if ((s[i] < 0 && s[j] > 0) || (s[i] > 0 && s[j] < 0)) {
-                const Vec3 p = k.v[i] + (k.v[j] - k.v[i]) * (s[i] / (s[i] - s[j]));
-                push(in, p);
-                push(out, p);
-              }
-            }
-            if (overflow || top + 2 > int(stack.size())) return false;
-            in.hint = t;
-            out.hint = tq;
-            stack[top++] = out;
-            stack[top++] = in;
-            ++acc.cuts;
-            cut = true;
-            done = true;
-          }
-        }
-        if (!cut) {
-          if (tq == t) return false;  // x lies in t's prism, too far: nothing to cut along
-          k.hint = tq;
-        }
+        if (dq > thr || tq == t) return false;  // a real distance above thr: L must grow first
+        k.hint = tq;
       }
       if (!done) return false;
     }
@@ -266,11 +281,38 @@ class Checker {
   const TriangleSoup& soup_;
   const ClosestPointIndex& other_;
   const TriangleSoup& o_;
+  const std::vector<int>& adj_;  // per triangle of O and edge e (f[e], f[e+1]): the neighbour, or -1
 };
+
+// Edge neighbours of a soup: adj[3t + e] = another triangle using the undirected edge
+// (f[e], f[e+1]) of t (the next one in triangle order around the edge, so non-manifold
+// edges cycle through all their triangles), -1 on a boundary.
+std::vector<int> edge_neighbours(const TriangleSoup& s) {
+  const std::size_t n = s.triangles.size();
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> e(3 * n);
+  tbb::parallel_for(std::size_t(0), n, [&](std::size_t t) {
+    const auto& f = s.triangles[t];
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t u = std::uint32_t(f[k]), v = std::uint32_t(f[(k + 1) % 3]);
+      e[3 * t + k] = {(std::uint64_t(std::min(u, v)) << 32) | std::max(u, v), std::uint32_t(3 * t + k)};
+    }
+  });
+  tbb::parallel_sort(e.begin(), e.end());
+  std::vector<int> adj(3 * n, -1);
+  for (std::size_t i = 0; i < e.size();) {
+    std::size_t j = i;
+    while (j < e.size() && e[j].first == e[i].first) ++j;
+    if (j - i >= 2)
+      for (std::size_t q = i; q < j; ++q) adj[e[q].second] = int(e[q + 1 < j ? q + 1 : i].second / 3);
+    i = j;
+  }
+  return adj;
+}
 
 struct Direction {
   const CertifiedInput* in = nullptr;
   std::unique_ptr<Checker> checker;
+  std::vector<int> adj;  // edge neighbours of the other soup
   std::vector<Item> items;  // round >= 1
   bool base_round = true;
   Best lower, upper;
@@ -295,7 +337,8 @@ void certified_hausdorff(const CertifiedInput& forward, const CertifiedInput& ba
   // magnitude for the rounding slack: coordinates and the diagonal
   double mag = diag;
   for (auto& d : dirs) {
-    d.checker = std::make_unique<Checker>(*d.in);
+    d.adj = edge_neighbours(*d.in->other_soup);
+    d.checker = std::make_unique<Checker>(*d.in, d.adj);
     const auto& S = *d.in->soup;
     *d.out = DirectedBound{};
     d.out->triangles = S.triangles.size();
@@ -307,11 +350,16 @@ void certified_hausdorff(const CertifiedInput& forward, const CertifiedInput& ba
     if (d.in->seed_lower > d.lower.value) d.lower.offer(d.in->seed_lower, 0, d.in->seed_at, d.in->seed_closest, -1);
   }
   const double tol_abs = p.tolerance_diag * diag;
+  // the direction with the larger starting lower bound goes first in each round: its
+  // refinement raises L, which lets the other prune more
+  const int order[2] = {dirs[1].lower.value > dirs[0].lower.value ? 1 : 0,
+                        dirs[1].lower.value > dirs[0].lower.value ? 0 : 1};
   for (int round = 0;; ++round) {
-    const double L = std::max(dirs[0].lower.value, dirs[1].lower.value);
-    const double thr = L + std::max(p.tolerance * L, tol_abs);
     bool any = false;
-    for (auto& d : dirs) {
+    for (int which : order) {
+      Direction& d = dirs[which];
+      const double L = std::max(dirs[0].lower.value, dirs[1].lower.value);
+      const double thr = L + std::max(p.tolerance * L, tol_abs);
       const std::size_t n = d.count();
       if (n == 0) continue;
       any = true;
