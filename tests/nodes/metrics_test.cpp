@@ -8,6 +8,8 @@
 #include <fstream>
 #include <numeric>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "framework/cache.h"
@@ -359,4 +361,38 @@ TEST(MetricsNode, Catalogue) {
   EXPECT_EQ(s->param("samples")->default_value, MetricsParams{}.samples);
   EXPECT_FALSE(s->param("threads")->affects_result);
   EXPECT_NE(r.exporter("ErrorField", ".ply"), nullptr);
+}
+
+TEST(Metrics, MeasuresExactlyTheExportedFinestTriangles) {
+  // the finest level with stored diagonals (some against the shorter-diagonal rule): the
+  // triangles metrics measures are those of the surface's .ply export, point for point
+  const TriMesh in = trimesh(soup_from_quads(cube_points(), kCubeQuads));
+  MultiresSurface surf = cube_surface();
+  surf.finest_split.assign(surf.levels.back().faces.size(), 0);
+  for (std::size_t f = 0; f < surf.finest_split.size(); f += 3) surf.finest_split[f] = 1;
+  MetricsParams p;
+  p.samples = 2000;
+  const MetricsResult r = compute_metrics(in, &surf, nullptr, nullptr, nullptr, p);
+  EXPECT_NE(r.metrics["output_triangulation"].get<std::string>().find("finest_split"), std::string::npos);
+  const auto dir = std::filesystem::temp_directory_path() / ("patina_metrics_ply_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "finest.ply").string();
+  write_finest_ply(surf, path, false);
+  OMesh m;
+  ASSERT_TRUE(OpenMesh::IO::read_mesh(m, path));
+  ASSERT_EQ(m.n_vertices(), r.error.points.size());
+  ASSERT_EQ(m.n_faces(), r.error.triangles.size());
+  for (std::size_t v = 0; v < r.error.points.size(); ++v)
+    EXPECT_EQ(m.point(OMesh::VertexHandle(int(v))), r.error.points[v]) << "vertex " << v;
+  for (std::size_t f = 0; f < r.error.triangles.size(); ++f) {
+    std::array<int, 3> t{};
+    int k = 0;
+    for (auto fv : m.fv_range(OMesh::FaceHandle(int(f)))) t[k++] = fv.idx();
+    // the same triangle, up to the rotation OpenMesh may start it at
+    const auto& e = r.error.triangles[f];
+    const bool same = (t == e) || (t == std::array<int, 3>{e[1], e[2], e[0]}) ||
+                      (t == std::array<int, 3>{e[2], e[0], e[1]});
+    EXPECT_TRUE(same) << "triangle " << f;
+  }
+  std::filesystem::remove_all(dir);
 }
