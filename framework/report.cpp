@@ -175,7 +175,11 @@ std::string report_markdown(const json& r) {
     std::vector<std::pair<std::string, std::string>> rows;
     std::vector<std::pair<std::string, json>> hists;
     flatten(m, "", rows, hists);
-    s << "\n## Metrics: " << id << "\n\n| metric | value |\n|---|---:|\n";
+    s << "\n## Metrics: " << id << "\n\n";
+    // a Metrics value's `headline` (an object of label: value) comes first
+    if (m.contains("headline") && m["headline"].is_object())
+      for (const auto& [k, v] : m["headline"].items()) s << "- **" << k << "**: " << fmt_num(v) << "\n";
+    s << "\n| metric | value |\n|---|---:|\n";
     for (const auto& [k, v] : rows) s << "| " << k << " | " << v << " |\n";
     for (const auto& [k, h] : hists) {
       s << "\n**" << k << "**\n\n| bin | count |\n|---|---:|\n";
@@ -217,7 +221,14 @@ std::string report_html(const json& r, const fs::path& dir) {
     std::vector<std::pair<std::string, std::string>> rows;
     std::vector<std::pair<std::string, json>> hists;
     flatten(m, "", rows, hists);
-    s << "<h2>Metrics: " << html_escape(id) << "</h2><table class=\"metrics\"><tr><th>metric</th><th>value</th></tr>";
+    s << "<h2>Metrics: " << html_escape(id) << "</h2>";
+    if (m.contains("headline") && m["headline"].is_object()) {
+      s << "<ul class=\"headline\">";
+      for (const auto& [k, v] : m["headline"].items())
+        s << "<li><b>" << html_escape(k) << "</b>: " << html_escape(fmt_num(v)) << "</li>";
+      s << "</ul>";
+    }
+    s << "<table class=\"metrics\"><tr><th>metric</th><th>value</th></tr>";
     for (const auto& [k, v] : rows) s << "<tr><td>" << html_escape(k) << "</td><td class=\"num\">" << html_escape(v) << "</td></tr>";
     s << "</table>\n";
     for (const auto& [k, h] : hists) s << svg_histogram(k, h);

@@ -253,6 +253,16 @@ MetricsResult compute_metrics(const TriMesh& mesh, const MultiresSurface* surfac
     hj["forward"] = direction_json(h.forward, h.certified ? &h.forward_bound : nullptr, h.diag_a, h.diag_metro);
     hj["backward"] = direction_json(h.backward, h.certified ? &h.backward_bound : nullptr, h.diag_a, h.diag_metro);
     m["hausdorff"] = hj;
+    // the figures a report shows first (framework/report.cpp prints `headline` before the table)
+    json head = json::object();
+    if (h.certified) {
+      head["HD certified upper bound (% of input diagonal)"] = hj["max_upper_pct_diag"];
+      head["HD lower bound (% of input diagonal)"] = hj["max_lower_pct_diag"];
+    }
+    head["HD sampled max, Metro-style (% of input diagonal, " + std::to_string(p.samples) +
+         " samples per direction)"] = hj["max_sampled_pct_diag"];
+    head["HD sampled max, Metro-style (% of Metro's diagonal)"] = hj["max_sampled_pct_metro"];
+    m["headline"] = head;
     res.error.points = out.points;
     res.error.triangles = out.triangles;
     res.error.error = h.b_vertex_error;
