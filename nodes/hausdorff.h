@@ -81,7 +81,7 @@ struct HausdorffParams {
 
 //! A certified bound of one direction sup_{p in S} d(p, O) (S = source soup, O = other soup).
 struct DirectedBound {
-  double lower = 0;   //!< an exact distance d(p, O) at a point p of S (minus rounding slack)
+  double lower = 0;   //!< an exact distance d(p, O) at a point p of S (as exact as a sample's)
   double upper = 0;   //!< proven: sup_{p in S} d(p, O) <= upper (rounded up)
   Vec3 lower_at{0, 0, 0};   //!< the point p of `lower`
   int lower_triangle = -1;  //!< a triangle of S containing lower_at

@@ -454,13 +454,13 @@ void certified_hausdorff(const CertifiedInput& forward, const CertifiedInput& ba
     }
     if (!any) break;
   }
-  // results, rounded outward: every distance is a double-precision computation on points
-  // within a few ulps of the surfaces (midpoints and cut corners are rounded), so a relative
-  // 1e-12 of (value + magnitude) covers the rounding with a wide margin
+  // results: every distance is a double-precision computation on points within a few ulps
+  // of the surfaces (midpoints and cut corners are rounded); the upper bound is rounded up by
+  // 1e-12 of (value + magnitude), which covers that rounding with a wide margin
   for (auto& d : dirs) {
     DirectedBound& o = *d.out;
     const double lo = std::max(0.0, d.lower.value);
-    o.lower = std::max(0.0, lo - 1e-12 * (lo + mag));
+    o.lower = lo;  // a computed distance at a computed point, like every sample's
     o.lower_at = d.lower.at;
     o.lower_closest = d.lower.closest;
     o.lower_triangle = d.lower.triangle;

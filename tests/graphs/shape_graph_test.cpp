@@ -63,7 +63,7 @@ TEST(ShapeGraph, RunsOnEveryMeshInData) {
     std::printf("%s: %d coarse faces, Hausdorff in [%.4f, %.4f] %% of the diagonal (sampled %.4f)\n",
                 row["inputs.mesh"].get<std::string>().c_str(), int(cf), lo, hd, sampled);
     EXPECT_GT(hd, 0);
-    EXPECT_LE(sampled, lo * (1 + 1e-9));  // the samples' maximum is a lower bound
+    EXPECT_LE(sampled, lo);  // the samples' maximum is where the lower bound starts
     EXPECT_LE(lo, hd);
     EXPECT_LE(hd - lo, 0.0101 * lo);
     // percent of the diagonal (certified upper bound): a regression bound above bunny_small's

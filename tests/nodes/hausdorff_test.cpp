@@ -476,6 +476,5 @@ TEST(CertifiedHausdorff, SameBoundsWithOneAndTwoThreads) {
     EXPECT_EQ(x->queries, y->queries);
   }
   EXPECT_LE(h1.max_lower, h1.max_upper);
-  // the samples' maximum is where the lower bound starts (less the rounding slack)
-  EXPECT_GE(h1.max_lower, h1.max * (1 - 1e-9));
+  EXPECT_GE(h1.max_lower, h1.max);  // the samples' maximum is where the lower bound starts
 }
