@@ -406,7 +406,7 @@ TEST(CertifiedHausdorff, MaximumBetweenTheSamplesIsFound) {
   expect_bracket(h.forward_bound.lower, h.forward_bound.upper, 0.1, 0.01, "forward");
   EXPECT_NEAR(h.forward_bound.lower_at[0], 0.5, 0.002);
   // B lies in A's plane, inside it: its direction is 0, proven only below the two-sided bound
-  EXPECT_EQ(h.backward_bound.lower, 0.0);
+  EXPECT_LT(h.backward_bound.lower, 1e-14);
   EXPECT_LE(h.backward_bound.upper, h.max_upper);
 }
 

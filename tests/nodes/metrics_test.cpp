@@ -195,7 +195,7 @@ TEST(Metrics, OpenInputHasNoVolumeRatio) {
   EXPECT_FALSE(r.metrics["volume"]["input"]["closed"].get<bool>());
   EXPECT_NEAR(r.metrics["hausdorff"]["max_sampled_abs"].get<double>(), 0.25, 1e-14);
   // parallel planes 0.25 apart: the certified bracket holds 0.25 and is within 1 %
-  EXPECT_LE(r.metrics["hausdorff"]["max_lower_abs"].get<double>(), 0.25);
+  EXPECT_NEAR(r.metrics["hausdorff"]["max_lower_abs"].get<double>(), 0.25, 1e-14);
   EXPECT_GE(r.metrics["hausdorff"]["max_upper_abs"].get<double>(), 0.25);
   EXPECT_LE(r.metrics["hausdorff"]["max_upper_abs"].get<double>(), 0.25 * 1.01);
   EXPECT_NEAR(r.metrics["hausdorff"]["mean_abs"].get<double>(), 0.25, 1e-14);
