@@ -128,11 +128,10 @@ class Checker {
     return std::max({it.d[0], it.d[1], it.d[2]}) + r;
   }
 
-  // The best single-triangle convex bound among the corners' closest triangles (the first
-  // one <= thr, when there is one: enough to pass).
-  double corner_bound(const Item& it, int* best_t, double thr = -1) const {
+  // The best single-triangle convex bound among the corners' closest triangles.
+  double corner_bound(const Item& it, int* best_t) const {
     double best = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < 3 && !(best <= thr); ++k) {
+    for (int k = 0; k < 3; ++k) {
       const int t = it.near[k];
       if (t < 0 || (k > 0 && t == it.near[0]) || (k > 1 && t == it.near[1])) continue;
       double b = 0;
@@ -155,7 +154,7 @@ class Checker {
       return true;
     }
     int t0 = -1;
-    const double cb = corner_bound(it, &t0, thr);
+    const double cb = corner_bound(it, &t0);
     upper = std::min(lip, cb);
     if (cb <= thr) return true;
     if (t0 < 0) return false;
