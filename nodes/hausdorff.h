@@ -77,6 +77,9 @@ struct HausdorffParams {
   double tolerance = 0.01;     // certified: stop when upper - lower <= tolerance x lower ...
   double tolerance_diag = 1e-6;  // ... or <= tolerance_diag x the input's bbox diagonal
   int max_depth = 16;          // certified: 1-to-4 splits of a triangle at most (then the bound is looser)
+  //! certified: bracket each direction within the tolerance of its own value (else only the
+  //! two-sided value is: the smaller direction is proven to be below the larger, no more)
+  bool per_direction = false;
 };
 
 //! A certified bound of one direction sup_{p in S} d(p, O) (S = source soup, O = other soup).

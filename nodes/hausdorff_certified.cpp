@@ -41,7 +41,7 @@ constexpr int kMaxCorners = 16;     // corners of a piece (each cut adds at most
 constexpr int kMaxPieces = 256;     // pieces checked per triangle before it is split instead
 constexpr int kMaxStack = 64;       // pieces waiting (depth of the cuts)
 constexpr int kMaxAttempts = 6;     // candidate triangles tried per piece
-constexpr std::size_t kMaxItems = std::size_t(1) << 23;  // triangles alive in one round
+constexpr std::size_t kMaxItems = std::size_t(1) << 21;  // triangles alive in one round (~250 MB)
 
 struct Piece {
   std::array<Vec3, kMaxCorners> v;
@@ -358,7 +358,7 @@ void certified_hausdorff(const CertifiedInput& forward, const CertifiedInput& ba
     bool any = false;
     for (int which : order) {
       Direction& d = dirs[which];
-      const double L = std::max(dirs[0].lower.value, dirs[1].lower.value);
+      const double L = p.per_direction ? d.lower.value : std::max(dirs[0].lower.value, dirs[1].lower.value);
       const double thr = L + std::max(p.tolerance * L, tol_abs);
       const std::size_t n = d.count();
       if (n == 0) continue;

@@ -217,6 +217,7 @@ MetricsResult compute_metrics(const TriMesh& mesh, const MultiresSurface* surfac
     hp.threads = p.threads;
     hp.certified = p.certified;
     hp.tolerance = p.tolerance;
+    hp.per_direction = p.per_direction;
     const HausdorffResult h = hausdorff(in, out, hp);
     json hj = sampled_json(h.max, h.mean, h.rms, h.diag_a, h.diag_metro);
     if (h.certified) {
@@ -236,6 +237,7 @@ MetricsResult compute_metrics(const TriMesh& mesh, const MultiresSurface* surfac
                                 {"triangle", u.upper_triangle >= 0 ? json(u.upper_triangle) : json(b.lower_triangle)},
                                 {"surface", up_fwd ? "input" : "output"}};
       hj["certified"] = json{{"tolerance", p.tolerance},
+                             {"per_direction", p.per_direction},
                              {"tolerance_diag", hp.tolerance_diag},
                              {"max_depth", hp.max_depth},
                              {"converged", h.forward_bound.converged && h.backward_bound.converged}};
@@ -375,7 +377,7 @@ NodeSpec make_metrics_spec() {
   };
   s.outputs = {
       {"metrics", "Metrics", "see docs/metrics.md", false},
-      {"error", "ErrorField", "output surface with each vertex's two-sided error (its max is the Hausdorff distance)", false},
+      {"error", "ErrorField", "output surface with each vertex's two-sided sampled error (its max is max_sampled)", false},
   };
   s.params = {
       ParamSpec::integer("samples", d.samples, 1, 1e8,
@@ -388,6 +390,8 @@ NodeSpec make_metrics_spec() {
                          "prove an upper bound of the Hausdorff distance (max_upper) by branch and bound"),
       ParamSpec::real("tolerance", d.tolerance, 1e-6, 1,
                       "certified bracket: upper - lower <= tolerance x lower (or 1e-6 of the diagonal)"),
+      ParamSpec::boolean("per_direction", d.per_direction,
+                         "certified: bracket each direction to the tolerance, not only the two-sided value"),
   };
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
     MetricsParams p;
@@ -396,6 +400,7 @@ NodeSpec make_metrics_spec() {
     p.threads = static_cast<int>(ps.get_int("threads"));
     p.certified = ps.get_bool("certified");
     p.tolerance = ps.get_real("tolerance");
+    p.per_direction = ps.get_bool("per_direction");
     MetricsResult r = compute_metrics(in.get<TriMesh>("mesh"), in.get_opt<MultiresSurface>("surface"),
                                       in.get_opt<QuadMesh>("quads"), in.get_opt<PolyMesh>("coarse"),
                                       in.get_opt<TriMesh>("output"), p);

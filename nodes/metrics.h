@@ -22,7 +22,7 @@ namespace patina {
 //! the largest distance of the Hausdorff samples around it, in both directions: samples of
 //! the output on its faces, edges and itself, and samples of the input whose closest output
 //! triangle is one of its faces (HausdorffResult::b_vertex_error). The field's maximum is
-//! the Hausdorff distance. (A vertex's own distance alone would be ~0 everywhere: the
+//! the sampled Hausdorff distance (max_sampled). (A vertex's own distance alone would be ~0 everywhere: the
 //! resampled vertices lie on the input.)
 struct ErrorField : TypedValue<ErrorField> {
   static constexpr const char* kTypeName = "ErrorField";
@@ -45,6 +45,7 @@ struct MetricsParams {
   int threads = 0;             // 0 = all cores; does not change results
   bool certified = true;       // prove an upper bound of the Hausdorff distance (max_upper)
   double tolerance = 0.01;     // certified bracket: upper - lower <= tolerance x lower, (0, 1]
+  bool per_direction = false;  // certified: bracket each direction, not only the two-sided value
 };
 
 struct MetricsResult {

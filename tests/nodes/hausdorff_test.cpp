@@ -478,3 +478,20 @@ TEST(CertifiedHausdorff, SameBoundsWithOneAndTwoThreads) {
   EXPECT_LE(h1.max_lower, h1.max_upper);
   EXPECT_GE(h1.max_lower, h1.max);  // the samples' maximum is where the lower bound starts
 }
+
+TEST(CertifiedHausdorff, PerDirectionBracketsEachDirection) {
+  // jittered grids with different triangulations: both directions are > 0 and differ
+  const TriangleSoup a = grid(9, 0.0, 0.04, 3), b = grid(6, 0.01, 0.04, 4);
+  HausdorffParams hp;
+  hp.samples = 500;
+  hp.per_direction = true;
+  const HausdorffResult h = hausdorff(a, b, hp);
+  for (const DirectedBound* d : {&h.forward_bound, &h.backward_bound}) {
+    EXPECT_GT(d->lower, 0.0);
+    EXPECT_LE(d->lower, d->upper);
+    EXPECT_LE(d->upper - d->lower, 0.01 * d->lower);
+  }
+  hp.per_direction = false;  // the same two-sided bracket either way (both within 1 %)
+  const HausdorffResult g = hausdorff(a, b, hp);
+  EXPECT_LE(std::max(h.max_lower, g.max_lower), std::min(h.max_upper, g.max_upper));
+}
