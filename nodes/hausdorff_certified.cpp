@@ -8,14 +8,16 @@
 //   - d(., t) for one fixed triangle t of O is convex and d(., O) <= d(., t): on any convex
 //     polygon K, sup_K d(., O) <= max over K's corners of d(corner, t).
 // A triangle passes when one of these bounds is <= thr = L + tol, L the largest exact
-// distance found so far (both directions), tol = max(tolerance L, tolerance_diag diag).
-// Otherwise it is cut into convex pieces along the planes that bound t's Voronoi prism (the
-// plane through an edge of t, perpendicular to t), each piece checked against t or the
-// triangle closest to its worst corner; a piece that cannot be cut, or a triangle that needs
-// too many pieces, makes the triangle fail. Failing triangles are split 1-to-4 (the exact
+// distance found so far (both directions, or its own with per_direction), tol =
+// max(tolerance L, tolerance_diag diag). Otherwise it is cut into convex pieces along the
+// planes that bound t's Voronoi prism (the plane through an edge of t, perpendicular to t),
+// the piece inside checked against t, the one beyond against t's edge neighbour there (or
+// the triangle closest to the worst corner when there is nothing to cut along); a piece whose
+// worst corner is really farther than thr, or a triangle that needs too many pieces, makes
+// the triangle fail. Failing triangles are split 1-to-4 (the exact
 // distances at the new midpoints raise L) and checked again in the next round. The final
-// upper bound is max(L, the largest bound of a passed piece, the Lipschitz bound of
-// triangles left at max_depth), so upper - lower <= tol when nothing hit max_depth.
+// upper bound is max(L, the largest bound of a passed triangle, the Lipschitz or corner
+// bound of triangles left at max_depth), so upper - lower <= tol when nothing hit max_depth.
 //
 // Determinism: a round checks every triangle against the same thr, each check depends only
 // on the triangle; maxima are reduced with ties broken by index and failing triangles are
