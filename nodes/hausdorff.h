@@ -79,7 +79,7 @@ struct HausdorffParams {
   int max_depth = 16;          // certified: 1-to-4 splits of a triangle at most (then the bound is looser)
   //! certified: bracket each direction within the tolerance of its own value (else only the
   //! two-sided value is: the smaller direction is proven to be below the larger, no more)
-  bool per_direction = false;
+  bool per_direction = true;
 };
 
 //! A certified bound of one direction sup_{p in S} d(p, O) (S = source soup, O = other soup).

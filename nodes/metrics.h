@@ -45,7 +45,7 @@ struct MetricsParams {
   int threads = 0;             // 0 = all cores; does not change results
   bool certified = true;       // prove an upper bound of the Hausdorff distance (max_upper)
   double tolerance = 0.01;     // certified bracket: upper - lower <= tolerance x lower, (0, 1]
-  bool per_direction = false;  // certified: bracket each direction, not only the two-sided value
+  bool per_direction = true;   // certified: bracket each direction, not only the two-sided value
 };
 
 struct MetricsResult {

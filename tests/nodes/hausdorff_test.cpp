@@ -435,6 +435,7 @@ TEST(CertifiedHausdorff, UpperBoundsEveryBruteForceDistance) {
       const DirectedBound& bd = *bounds[k];
       EXPECT_LE(bd.lower, bd.upper);
       EXPECT_LE(bd.upper, h.max_upper);
+      EXPECT_LE(bd.upper - bd.lower, 0.01 * bd.lower);  // per direction (the default)
       // the lower bound is a real distance at a point of the source
       EXPECT_NEAR(brute_force_distance(bd.lower_at, *dirs[k].second), bd.lower, 1e-9);
       EXPECT_LT(brute_force_distance(bd.lower_at, *dirs[k].first), 1e-12);
@@ -491,7 +492,7 @@ TEST(CertifiedHausdorff, PerDirectionBracketsEachDirection) {
     EXPECT_LE(d->lower, d->upper);
     EXPECT_LE(d->upper - d->lower, 0.01 * d->lower);
   }
-  hp.per_direction = false;  // the same two-sided bracket either way (both within 1 %)
+  hp.per_direction = false;  // two-sided only: the brackets still overlap (both within 1 %)
   const HausdorffResult g = hausdorff(a, b, hp);
   EXPECT_LE(std::max(h.max_lower, g.max_lower), std::min(h.max_upper, g.max_upper));
 }
