@@ -1,6 +1,7 @@
 #pragma once
 //! The metrics node (report section 5, Table 1): measures an output surface against the
-//! input scan. Hausdorff distance (Metro-style, see nodes/hausdorff.h), volume ratio
+//! input scan. Hausdorff distance (certified bounds and Metro-style samples, see
+//! nodes/hausdorff.h), volume ratio
 //! V(output)/V(input) for closed meshes, face counts (#F, #CF, per level), and the M_H0
 //! histograms of shape numbers H_S and valences H_V. Every key is documented in
 //! docs/metrics.md. Deterministic whatever the thread count.
@@ -21,7 +22,7 @@ namespace patina {
 //! the largest distance of the Hausdorff samples around it, in both directions: samples of
 //! the output on its faces, edges and itself, and samples of the input whose closest output
 //! triangle is one of its faces (HausdorffResult::b_vertex_error). The field's maximum is
-//! the Hausdorff distance. (A vertex's own distance alone would be ~0 everywhere: the
+//! the sampled Hausdorff distance (max_sampled). (A vertex's own distance alone would be ~0 everywhere: the
 //! resampled vertices lie on the input.)
 struct ErrorField : TypedValue<ErrorField> {
   static constexpr const char* kTypeName = "ErrorField";
@@ -42,6 +43,9 @@ struct MetricsParams {
   long long samples = 500000;  // Hausdorff samples per direction (vertices+edges+faces), [1, 1e8]
   long long seed = 1;          // random stream of the area samples, [0, 2^53]
   int threads = 0;             // 0 = all cores; does not change results
+  bool certified = true;       // prove an upper bound of the Hausdorff distance (max_upper)
+  double tolerance = 0.01;     // certified bracket: upper - lower <= tolerance x lower, (0, 1]
+  bool per_direction = true;   // certified: bracket each direction, not only the two-sided value
 };
 
 struct MetricsResult {
