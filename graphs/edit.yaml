@@ -5,7 +5,7 @@
 inputs:
   mesh: ../data/bunny_closed.obj
 nodes:
-  load:     {type: load-mesh, in: {path: inputs.mesh}}
+  load:     {type: load-mesh, in: {path: inputs.mesh}, params: {repair: true}}
   normals:  {type: smooth-normals, in: {mesh: load.mesh}}
   pn:       {type: normal-cvt, in: {mesh: load.mesh, normals: normals.normals}}
   seeds:    {type: sample-regions, in: {mesh: load.mesh, partition: pn.partition}}

@@ -10,7 +10,7 @@
 inputs:
   mesh: ../data/spot_triangulated.obj
 nodes:
-  load:    {type: load-mesh, in: {path: inputs.mesh}, params: {texture: spot_texture.png}}
+  load:    {type: load-mesh, in: {path: inputs.mesh}, params: {repair: true, texture: spot_texture.png}}
   normals: {type: smooth-normals, in: {mesh: load.mesh}, params: {iterations: 10}}
   pn:
     type: normal-cvt

@@ -7,7 +7,7 @@ description: >
 inputs:
   mesh: ../data/bunny_closed.obj
 nodes:
-  load:     {type: load-mesh, in: {path: inputs.mesh}}
+  load:     {type: load-mesh, in: {path: inputs.mesh}, params: {repair: true}}
   normals:  {type: smooth-normals, in: {mesh: load.mesh}, params: {iterations: 10}}
   features: {type: detect-features, in: {mesh: load.mesh}, params: {angle_deg: 45}}
   pn:       {type: normal-cvt, in: {mesh: load.mesh, normals: normals.normals, constraints: features.constraints}}

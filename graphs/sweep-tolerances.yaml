@@ -5,7 +5,7 @@ description: >
 inputs:
   mesh: ../data/bunny_small.obj
 nodes:
-  load:     {type: load-mesh, in: {path: inputs.mesh}}
+  load:     {type: load-mesh, in: {path: inputs.mesh}, params: {repair: true}}
   normals:  {type: smooth-normals, in: {mesh: load.mesh}}
   features: {type: detect-features, in: {mesh: load.mesh}}
   pn:       {type: normal-cvt, in: {mesh: load.mesh, normals: normals.normals, constraints: features.constraints}}

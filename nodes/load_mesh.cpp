@@ -12,12 +12,14 @@ NodeSpec make_load_mesh_spec() {
   const LoadMeshParams d;
   NodeSpec s;
   s.type = "load-mesh";
-  s.version = 1;
+  s.version = 2;
   s.doc = "reads a PLY/OBJ/OFF/STL mesh with colors, UVs and texture; validates it or repairs it";
   s.inputs = {{"path", "File", "mesh file (.ply ASCII/binary, .obj, .off, .stl)"},
               {"texture", "File", "texture image for the mesh's UVs (overrides the `texture` parameter and map_Kd)",
                true}};
-  s.outputs = {{"mesh", "TriMesh", "the mesh; face normals set"}};
+  s.outputs = {{"mesh", "TriMesh", "the mesh; face normals set"},
+               {"repairs", "Metrics",
+                "what was repaired (counts by kind, `summary`; `repair` false: all 0) and the load warnings"}};
   s.params = {
       ParamSpec::boolean("repair", d.repair,
                          "drop degenerate faces, orient components consistently, split non-manifold "
@@ -46,7 +48,11 @@ NodeSpec make_load_mesh_spec() {
             (loaded.mesh.corner_uvs.empty() ? "" : ", UVs") +
             (loaded.mesh.vertex_colors.empty() ? "" : ", vertex colors") +
             (loaded.mesh.texture.width ? ", texture " + loaded.mesh.texture_name : ""));
-    return {{"mesh", std::shared_ptr<const TriMesh>(held, &held->mesh)}};
+    auto repairs = std::make_shared<Metrics>();
+    repairs->data = loaded.repairs.to_json();
+    repairs->data["repair"] = o.repair;
+    repairs->data["warnings"] = loaded.warnings;
+    return {{"mesh", std::shared_ptr<const TriMesh>(held, &held->mesh)}, {"repairs", repairs}};
   };
   return s;
 }

@@ -605,7 +605,39 @@ int add_vertex_copy(Soup& s, int v) {
   return int(s.points.size()) - 1;
 }
 
+//! Faces referring to a vertex whose position is bitwise equal to that of a lower-id vertex
+//! used by some face are pointed at that lower id: duplicated, unwelded vertices (a crack
+//! along which the surface falls apart) are joined. The copies stay, unreferenced, so vertex
+//! ids of the file stay valid.
+void weld_duplicates(Soup& s, RepairLog& log) {
+  std::vector<char> used(s.points.size(), 0);
+  for (auto& t : s.tris)
+    for (int v : t) used[v] = 1;
+  std::vector<int> order;
+  for (std::size_t v = 0; v < used.size(); ++v)
+    if (used[v]) order.push_back(int(v));
+  auto less = [&](int a, int b) {
+    const Vec3 &p = s.points[a], &q = s.points[b];
+    for (int k = 0; k < 3; ++k)
+      if (p[k] != q[k]) return p[k] < q[k];
+    return a < b;
+  };
+  std::sort(order.begin(), order.end(), less);
+  std::vector<int> to(s.points.size());
+  std::iota(to.begin(), to.end(), 0);
+  for (std::size_t i = 1; i < order.size(); ++i)
+    if (s.points[order[i]] == s.points[order[i - 1]]) {
+      to[order[i]] = to[order[i - 1]];  // the group's lowest id (sorted by id within a position)
+      ++log.vertices_welded;
+    }
+  if (!log.vertices_welded) return;
+  for (auto& t : s.tris)
+    for (int& v : t) v = to[v];
+}
+
 void repair(Soup& s, RepairLog& log) {
+  // 0. weld duplicated vertices (before the degenerate test: welding can collapse a face)
+  weld_duplicates(s, log);
   // 1. drop degenerate faces
   {
     std::size_t out = 0;
@@ -679,6 +711,53 @@ void repair(Soup& s, RepairLog& log) {
         }
       }
     }
+    // the BFS fixed each component's orientation up to a global flip; choose it: a closed
+    // component (every edge glued) faces outward (positive signed volume), an open one keeps
+    // the winding of the majority of its faces (ties: its lowest face's)
+    {
+      std::vector<int> comp(s.tris.size(), -1), degree(s.tris.size(), 0);
+      for (std::size_t i = 0; i < links.size(); ++i)
+        if (!cut[i]) ++degree[links[i].f], ++degree[links[i].g];
+      std::vector<std::vector<int>> members;
+      for (std::size_t seed = 0; seed < s.tris.size(); ++seed) {
+        if (comp[seed] >= 0) continue;
+        int c = int(members.size());
+        members.emplace_back(1, int(seed));
+        comp[seed] = c;
+        for (std::size_t q = 0; q < members[c].size(); ++q)
+          for (int li : adj[members[c][q]]) {
+            if (cut[li]) continue;
+            int other = links[li].f == members[c][q] ? links[li].g : links[li].f;
+            if (comp[other] < 0) comp[other] = c, members[c].push_back(other);
+          }
+      }
+      for (auto& faces : members) {
+        bool closed = true;
+        std::size_t flipped = 0;
+        for (int f : faces) {
+          closed = closed && degree[f] == 3;
+          flipped += state[f] == 1;
+        }
+        bool reverse;
+        if (closed) {
+          const Vec3 o = s.points[s.tris[faces[0]][0]];
+          double vol = 0;
+          for (int f : faces) {
+            auto t = s.tris[f];
+            if (state[f] == 1) std::swap(t[1], t[2]);
+            vol += OpenMesh::dot(s.points[t[0]] - o, OpenMesh::cross(s.points[t[1]] - o, s.points[t[2]] - o));
+          }
+          reverse = vol < 0;
+        } else {
+          reverse = 2 * flipped > faces.size();
+        }
+        if (reverse)
+          for (int f : faces) state[f] ^= 1;
+        std::size_t flips = 0;
+        for (int f : faces) flips += state[f] == 1;
+        if (2 * flips > faces.size()) ++log.components_reversed;  // most of it was stored inside out
+      }
+    }
     for (std::size_t f = 0; f < s.tris.size(); ++f)
       if (state[f] == 1) {
         flip(s, f);
@@ -736,14 +815,19 @@ void remove_unreferenced(Soup& s, RepairLog& log) {
 // -------------------------------------------------------------------------------------------
 
 bool RepairLog::empty() const {
-  return !degenerate_faces_dropped && !faces_flipped && !non_manifold_edges_cut && !vertices_split &&
-         !faces_isolated && !unreferenced_removed;
+  return !vertices_welded && !degenerate_faces_dropped && !faces_flipped && !non_manifold_edges_cut &&
+         !vertices_split && !faces_isolated && !unreferenced_removed;
 }
 
 std::string RepairLog::summary() const {
   std::vector<std::string> parts;
+  if (vertices_welded) parts.push_back("welded " + plural(vertices_welded, "duplicated vertex", "duplicated vertices"));
   if (degenerate_faces_dropped) parts.push_back("dropped " + plural(degenerate_faces_dropped, "degenerate face", "degenerate faces"));
-  if (faces_flipped) parts.push_back("flipped " + plural(faces_flipped, "face", "faces"));
+  if (faces_flipped)
+    parts.push_back("flipped " + plural(faces_flipped, "face", "faces") +
+                    (components_reversed ? " (" + plural(components_reversed, "component", "components") +
+                                               " reversed as a whole)"
+                                         : std::string()));
   if (non_manifold_edges_cut) parts.push_back("cut " + plural(non_manifold_edges_cut, "edge link", "edge links"));
   if (vertices_split) parts.push_back("added " + plural(vertices_split, "vertex copy", "vertex copies") + " to split non-manifold vertices");
   if (faces_isolated) parts.push_back("isolated " + plural(faces_isolated, "face", "faces") + " OpenMesh could not attach");
@@ -752,6 +836,18 @@ std::string RepairLog::summary() const {
   std::string s;
   for (auto& p : parts) s += (s.empty() ? "" : ", ") + p;
   return s;
+}
+
+nlohmann::json RepairLog::to_json() const {
+  return {{"vertices_welded", vertices_welded},
+          {"degenerate_faces_dropped", degenerate_faces_dropped},
+          {"faces_flipped", faces_flipped},
+          {"components_reversed", components_reversed},
+          {"non_manifold_edges_cut", non_manifold_edges_cut},
+          {"vertices_split", vertices_split},
+          {"faces_isolated", faces_isolated},
+          {"unreferenced_removed", unreferenced_removed},
+          {"summary", summary()}};
 }
 
 RawMesh read_raw_mesh(const std::string& path, bool repair_mode) {

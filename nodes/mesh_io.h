@@ -33,14 +33,17 @@ RawMesh read_raw_mesh(const std::string& path, bool repair);
 
 //! What `repair` changed.
 struct RepairLog {
+  int vertices_welded = 0;  //!< vertices joined to a lower-id vertex at the same position
   int degenerate_faces_dropped = 0;
   int faces_flipped = 0;
+  int components_reversed = 0;  //!< components of which more than half the faces were flipped (stored inside out)
   int non_manifold_edges_cut = 0;  //!< edge glues cut: extra faces of non-manifold edges, non-orientable seams
   int vertices_split = 0;        //!< new vertex copies made to separate fans
   int faces_isolated = 0;        //!< last resort: a face given its own vertex copies
   int unreferenced_removed = 0;
   bool empty() const;
   std::string summary() const;  //!< "dropped 2 degenerate faces, flipped 10 faces, ..."
+  nlohmann::json to_json() const;  //!< every count by name, plus `summary`
 };
 
 //! Validates (or, with opts.repair, repairs) the soup and builds the TriMesh: fan
