@@ -195,9 +195,31 @@ RegionStatus evaluate(const Setup& c, const Lab& lab, int r, const int* fb, cons
     // neither merged nor usefully split. With two corners it is judged on the polygon extract
     // builds for it (docs/domain.md, inserted corners, rule 3): a third corner on the chain
     // with more edges, at its vertex farthest from both ends.
-    if (corner.size() == 2 &&
-        std::all_of(loop.begin(), loop.end(), [&](int h) { return bh[h].cut || bh[h].side < 0; })) {
-      auto P = [&](int i) { return c.mesh.point(OMesh::VertexHandle(bh[loop[i % n]].from)); };
+    // With fewer corners (a small island of a scan, a piece cut off by repair), extract's rules
+    // 1 and 2 come first: a loop without corners gets one at its vertex farthest from the
+    // loop's centroid, a chain closing on itself is split at its vertex farthest from its end.
+    const bool enclosed =
+        std::all_of(loop.begin(), loop.end(), [&](int h) { return bh[h].cut || bh[h].side < 0; });
+    auto P = [&](int i) { return c.mesh.point(OMesh::VertexHandle(bh[loop[i % n]].from)); };
+    if (enclosed && corner.empty() && n >= 3) {
+      Vec3 mid(0, 0, 0);
+      for (int i = 0; i < n; ++i) mid += P(i);
+      mid /= double(n);
+      int best = 0;
+      double bd = -1;
+      for (int i = 0; i < n; ++i)
+        if (const double d = (P(i) - mid).sqrnorm(); d > bd) bd = d, best = i;
+      corner.push_back(best);
+    }
+    if (enclosed && corner.size() == 1 && n >= 3) {
+      std::vector<Vec3> chain;
+      for (int i = corner[0]; i <= corner[0] + n; ++i) chain.push_back(P(i));
+      if (const int best = farthest_from_ends(chain); best >= 0) {
+        corner.push_back((corner[0] + best) % n);
+        std::sort(corner.begin(), corner.end());
+      }
+    }
+    if (corner.size() == 2 && enclosed) {
       const int a = corner[0], b = corner[1];
       const int lo = b - a >= n - (b - a) ? a : b, hi = lo == a ? b : a + n;  // the longer chain
       std::vector<Vec3> chain;
@@ -654,6 +676,9 @@ int merge_back(const Setup& c, std::vector<int>& labels, int& n, const std::vect
   return merges;
 }
 
+// passes of the last-resort dissolution (each dissolves every region still failing R1-R3)
+constexpr int kDissolvePasses = 8;
+
 double median_quad_area(const std::vector<RegionStatus>& st) {
   std::vector<double> a;
   for (const auto& s : st)
@@ -854,6 +879,35 @@ CleanupResult cleanup(const TriMesh& tm, const Partition& part, const Constraint
       if (res.merges) st = check_all(c, labels, n, nullptr, nullptr);
     }
     if (p.tooth_deg > 0 && n > 1) res.teeth = smooth_teeth(c, labels, n, st);
+    // Last resort: a region still failing R1-R3 (a fold, a pinch or a tangle of a damaged scan
+    // that the splits did not resolve) is dissolved into single faces — each passes R1 and R2
+    // on its own — and merge-back regrows them into regions that pass, never making a passing
+    // region fail. Neighbours the dissolution breaks (it adds corners to their borders) are
+    // dissolved in the next pass. Only runs when something fails, so passing partitions are
+    // left exactly as they are.
+    for (int pass = 0; pass < kDissolvePasses; ++pass) {
+      std::vector<char> bad(n, 0);
+      bool any = false;
+      for (int r = 0; r < n; ++r)
+        if (!st[r].r1 || !st[r].r2 || !st[r].r3) bad[r] = 1, any = true;
+      if (!any) break;
+      std::vector<int> id(n, -1);
+      int next = 0;
+      for (int r = 0; r < n; ++r)
+        if (!bad[r]) id[r] = next++;
+      for (int f = 0; f < nf; ++f) {
+        if (bad[labels[f]]) {
+          labels[f] = next++;
+          ++res.dissolved;
+        } else {
+          labels[f] = id[labels[f]];
+        }
+      }
+      n = compact_labels(labels);
+      res.merges += merge_back(c, labels, n, parent_face, 1000, p.merge_across_parents);
+      st = check_all(c, labels, n, nullptr, nullptr);
+      ++res.dissolve_passes;
+    }
     std::vector<int> parents(n, -1);
     std::vector<char> set(n, 0);
     for (int f = 0; f < nf; ++f)
@@ -875,6 +929,8 @@ Metrics CleanupResult::report() const {
   d["failing"] = failing;
   d["merges"] = merges;
   d["teeth"] = teeth;
+  d["dissolved"] = dissolved;
+  d["dissolve_passes"] = dissolve_passes;
   nlohmann::json table = nlohmann::json::array(), fails = nlohmann::json::array();
   for (int r = 0; r < partition.num_regions; ++r) {
     const auto& g = partition.regions[r];

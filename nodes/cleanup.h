@@ -26,8 +26,10 @@
 //! repeat until all pass, `max_rounds`, or the rounds cycle (same number of failing regions
 //! and of regions as one or two rounds before, `stall_rounds` times). Then (`merge_back`)
 //! neighbours with the same parent (any two with `merge_across_parents`) are merged,
-//! smallest first, wherever the union passes and no passing region fails afterwards. Regions
-//! still failing are reported by id and reason, never passed silently.
+//! smallest first, wherever the union passes and no passing region fails afterwards. As a last
+//! resort, regions still failing R1-R3 are dissolved into single faces and merge-back regrows
+//! them (up to 8 passes; neighbours the dissolution breaks are dissolved in the next). Regions
+//! still failing after that are reported by id and reason, never passed silently.
 //! \throw InvalidInput when the partition does not fit the mesh.
 #include <string>
 #include <vector>
@@ -71,6 +73,8 @@ struct CleanupResult {
   int failing = 0;
   int merges = 0;  //!< regions merged back after the splits
   int teeth = 0;   //!< teeth moved across by tooth_deg
+  int dissolved = 0;        //!< faces of regions dissolved by the last resort (0 when the rounds sufficed)
+  int dissolve_passes = 0;  //!< passes of the last resort
   Metrics report() const;  //!< region table with R1/R2/R3 status and the failures
 };
 
