@@ -361,3 +361,39 @@ TEST(CleanupRules, EnclosedTwoCornerTriangleIsJudgedOnExtractsPolygon) {
   const auto with = patina::test::check_R3(m, p, &c, rules);
   EXPECT_FALSE(mentions_t(with)) << (with.empty() ? "" : with.front());
 }
+
+// With no split rounds, the annulus and the square inside it reach the last resort unchanged:
+// both are dissolved into single faces and regrown into regions that pass, and the rest of the
+// partition (two regions that pass) is left as it is.
+TEST(Cleanup, LastResortDissolvesAndRegrowsWhatTheRoundsLeftFailing) {
+  TriMesh m = grid_for_test(12);
+  std::vector<int> lab(m.num_faces());
+  for (int f = 0; f < int(m.num_faces()); ++f) {
+    const Vec3 c = m.mesh.calc_face_centroid(OMesh::FaceHandle(f));
+    if (c[0] > 8) lab[f] = c[1] > 6 ? 2 : 3;  // two rectangles that pass
+    else lab[f] = (c[0] > 3 && c[0] < 5 && c[1] > 5 && c[1] < 7) ? 1 : 0;  // a square in a ring
+  }
+  auto before = check_regions(m, uniform(m, lab), nullptr);
+  ASSERT_FALSE(before[0].r2);
+  ASSERT_FALSE(before[1].r3);
+  ASSERT_TRUE(before[2].ok() && before[3].ok());
+  CleanupParams p;
+  p.max_rounds = 0;
+  p.max_quad_area_ratio = 0;
+  CleanupResult r = cleanup(m, uniform(m, lab), nullptr, p);
+  EXPECT_EQ(r.failing, 0) << rep_dump(r);
+  EXPECT_GT(r.dissolved, 0);
+  EXPECT_GE(r.dissolve_passes, 1);
+  const RegionRules rr = rules_of(p);
+  for (const auto& v : {check_R1(m, r.partition, rr), check_R2(m, r.partition),
+                        check_R3(m, r.partition, nullptr, rr), check_connected(m, r.partition, nullptr)})
+    EXPECT_TRUE(v.empty()) << v.size() << " failures, first: " << v.front();
+  // the passing rectangles keep their faces together
+  for (int keep : {2, 3}) {
+    std::set<int> labels;
+    for (int f = 0; f < int(m.num_faces()); ++f)
+      if (lab[f] == keep) labels.insert(r.partition.labels[f]);
+    EXPECT_EQ(labels.size(), 1u) << "rectangle " << keep;
+  }
+  EXPECT_EQ(r.report().data["dissolved"].get<int>(), r.dissolved);
+}
