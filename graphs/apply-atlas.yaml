@@ -5,10 +5,10 @@
 # Writes restored.obj + .mtl + image (the edited one), restored.ply with per-vertex colors
 # resampled from it, and changes.json: which charts changed and by how much.
 inputs:
-  mesh: ../data/spot_triangulated.obj
+  mesh: ../data/spot/spot.obj
   edited: ../out/paint/atlas.png
 nodes:
-  load:    {type: load-mesh, in: {path: inputs.mesh}, params: {repair: true, texture: spot_texture.png}}
+  load:    {type: load-mesh, in: {path: inputs.mesh}, params: {repair: true}}
   normals: {type: smooth-normals, in: {mesh: load.mesh}, params: {iterations: 10}}
   pn:
     type: normal-cvt

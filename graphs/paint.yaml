@@ -8,9 +8,9 @@
 #   features: {type: detect-features, in: {mesh: load.mesh}}
 # and `constraints: features.constraints` to the inputs of `pn`.
 inputs:
-  mesh: ../data/spot_triangulated.obj
+  mesh: ../data/spot/spot.obj
 nodes:
-  load:    {type: load-mesh, in: {path: inputs.mesh}, params: {repair: true, texture: spot_texture.png}}
+  load:    {type: load-mesh, in: {path: inputs.mesh}, params: {repair: true}}
   normals: {type: smooth-normals, in: {mesh: load.mesh}, params: {iterations: 10}}
   pn:
     type: normal-cvt

@@ -22,8 +22,9 @@ NodeSpec make_load_mesh_spec() {
                 "what was repaired (counts by kind, `summary`; `repair` false: all 0) and the load warnings"}};
   s.params = {
       ParamSpec::boolean("repair", d.repair,
-                         "drop degenerate faces, orient components consistently, split non-manifold "
-                         "edges and vertices (appends vertex copies; face ids shift past dropped faces)"),
+                         "weld duplicated vertices, drop degenerate faces, orient components consistently "
+                         "(closed ones outward), split non-manifold edges and vertices (appends vertex copies; "
+                         "face ids shift past dropped faces); the graphs in graphs/ set it"),
       ParamSpec::string("texture", d.texture,
                         "texture image for meshes with UVs but no usable mtllib (e.g. spot_texture.png), "
                         "relative to the mesh file's folder; \"\" = the OBJ material's map_Kd"),
