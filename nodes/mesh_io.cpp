@@ -712,8 +712,9 @@ void repair(Soup& s, RepairLog& log) {
       }
     }
     // the BFS fixed each component's orientation up to a global flip; choose it: a closed
-    // component (every edge glued) faces outward (positive signed volume), an open one keeps
-    // the winding of the majority of its faces (ties: its lowest face's)
+    // component (every edge glued), or an open one enclosing a clear volume, faces outward
+    // (positive signed volume), a sheet keeps the winding of the majority of its faces (ties:
+    // its lowest face's)
     {
       std::vector<int> comp(s.tris.size(), -1), degree(s.tris.size(), 0);
       for (std::size_t i = 0; i < links.size(); ++i)
@@ -738,19 +739,24 @@ void repair(Soup& s, RepairLog& log) {
           closed = closed && degree[f] == 3;
           flipped += state[f] == 1;
         }
-        bool reverse;
-        if (closed) {
-          const Vec3 o = s.points[s.tris[faces[0]][0]];
-          double vol = 0;
-          for (int f : faces) {
-            auto t = s.tris[f];
-            if (state[f] == 1) std::swap(t[1], t[2]);
-            vol += OpenMesh::dot(s.points[t[0]] - o, OpenMesh::cross(s.points[t[1]] - o, s.points[t[2]] - o));
-          }
-          reverse = vol < 0;
-        } else {
-          reverse = 2 * flipped > faces.size();
+        // signed volume of the cone from the vertices' mean over the oriented faces, and area
+        Vec3 o(0, 0, 0);
+        for (int f : faces)
+          for (int v : s.tris[f]) o += s.points[v];
+        o /= 3.0 * double(faces.size());
+        double vol = 0, area = 0;
+        for (int f : faces) {
+          auto t = s.tris[f];
+          if (state[f] == 1) std::swap(t[1], t[2]);
+          const Vec3 n = OpenMesh::cross(s.points[t[1]] - o, s.points[t[2]] - o);
+          vol += OpenMesh::dot(s.points[t[0]] - o, n) / 6.0;
+          area += OpenMesh::cross(s.points[t[1]] - s.points[t[0]], s.points[t[2]] - s.points[t[0]]).norm() / 2.0;
         }
+        // an open surface that still encloses a clear volume (a scan with holes) is turned
+        // outward like a closed one; a sheet (|V| small against A^1.5: a sphere has 0.094)
+        // keeps its majority winding
+        const bool encloses = closed || std::abs(vol) > 0.01 * area * std::sqrt(area);
+        const bool reverse = encloses ? vol < 0 : 2 * flipped > faces.size();
         if (reverse)
           for (int f : faces) state[f] ^= 1;
         std::size_t flips = 0;

@@ -235,6 +235,32 @@ TEST_P(DamagedScan, RepairsAreListedAndEveryRegionPassesUpToQuads) {
 INSTANTIATE_TEST_SUITE_P(ZooClasses, DamagedScan, ::testing::ValuesIn(kDamages),
                          [](const auto& info) { return std::string(info.param.name); });
 
+// a scan with holes stored inside out still encloses a volume: it is turned outward; a flat
+// sheet has none, so its majority winding stays (here: all its faces, reversed or not)
+TEST(DamagedScan, AnOpenScanStoredInsideOutIsTurnedOutwardASheetKeepsItsWinding) {
+  const fs::path tmp = patina::testing::temp_dir("damaged_open_flipped");
+  Soup s = bunny();
+  std::mt19937_64 rng(17);
+  holes(s, rng);
+  flipped(s, rng);
+  LoadMeshOptions o;
+  o.repair = true;
+  const RepairLog r = load_mesh_file(write_obj(s, tmp / "open.obj"), o).repairs;
+  EXPECT_EQ(r.components_reversed, 1) << r.summary();
+  EXPECT_EQ(r.faces_flipped, int(s.faces.size()));
+  Soup sheet;
+  for (int j = 0; j < 6; ++j)
+    for (int i = 0; i < 6; ++i) sheet.points.push_back(Vec3(i, j, 0.1 * ((i * j) % 3)));
+  for (int j = 0; j < 5; ++j)
+    for (int i = 0; i < 5; ++i) {
+      const int v = 6 * j + i;
+      sheet.faces.push_back({v, v + 7, v + 1});  // facing -z
+      sheet.faces.push_back({v, v + 6, v + 7});
+    }
+  const RepairLog q = load_mesh_file(write_obj(sheet, tmp / "sheet.obj"), o).repairs;
+  EXPECT_TRUE(q.empty()) << q.summary();
+}
+
 TEST(DamagedScan, NonFiniteCoordinatesAreRefusedWithThePlaceAndTheFix) {
   const fs::path tmp = patina::testing::temp_dir("damaged_nan");
   Soup s = bunny();
