@@ -79,6 +79,10 @@ OutOfMemory::OutOfMemory(std::size_t bytes) : bytes_(bytes) {
   else std::snprintf(what_, sizeof what_, "an allocation of %zu bytes failed", bytes);
 }
 
+OutOfMemory::OutOfMemory(const char* what) : bytes_(0) {
+  std::snprintf(what_, sizeof what_, "an allocation for %s failed", what);
+}
+
 std::string out_of_memory_message(const std::bad_alloc& e) {
   const auto* oom = dynamic_cast<const OutOfMemory*>(&e);
   return std::string("out of memory: ") + (oom ? oom->what() : "an allocation failed") +

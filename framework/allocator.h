@@ -30,6 +30,8 @@ void tune_allocator(char** argv = nullptr);
 class OutOfMemory : public std::bad_alloc {
  public:
   explicit OutOfMemory(std::size_t bytes);
+  //! for a library that reports only that its allocation failed: "an allocation for WHAT failed"
+  explicit OutOfMemory(const char* what);
   const char* what() const noexcept override { return what_; }
   std::size_t bytes() const { return bytes_; }
 

@@ -14,6 +14,7 @@
 #include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
 
+#include "framework/allocator.h"
 #include "framework/errors.h"
 
 namespace patina {
@@ -241,7 +242,13 @@ RTCDevice shared_device() {
   // process-wide global_control. Builds and queries run in the caller's task arena.
   static RTCDevice device = [] {
     RTCDevice d = rtcNewDevice("verbose=0");
-    if (!d) throw SolverError("hausdorff: could not create an Embree device");
+    if (!d) {
+      // Embree allocates its device's memory pools up front: under a small `ulimit -v` this is
+      // where memory runs out first, and it should say so like any allocation.
+      if (rtcGetDeviceError(nullptr) == RTC_ERROR_OUT_OF_MEMORY) throw OutOfMemory("Embree's device");
+      throw SolverError("hausdorff: could not create an Embree device (error " +
+                        std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+    }
     return d;
   }();
   return device;

@@ -1050,7 +1050,7 @@ std::array<unsigned char, 3> region_color(int r) {
 LoadedMesh load_mesh_file(const std::string& path, const LoadMeshOptions& opts) {
   RawMesh raw = read_raw_mesh(path, opts.repair);
   RepairLog repairs;
-  LoadedMesh out{build_trimesh(raw, opts, &repairs)};  // built in place: assigning an OpenMesh mesh copies it
+  LoadedMesh out{build_trimesh(raw, opts, &repairs), {}, {}};  // built in place: assigning an OpenMesh mesh copies it
   out.repairs = std::move(repairs);
   out.warnings = raw.warnings;
   TriMesh& mesh = out.mesh;

@@ -27,7 +27,7 @@ struct Job {
 const std::vector<Job> kJobs = {
     {"shape", "graphs/shape.yaml", "data/bunny_small.obj", ""},
     {"shape-normals5", "graphs/shape.yaml", "data/bunny_small.obj", "--set normals.iterations=5"},
-    {"paint", "graphs/paint.yaml", "data/spot_triangulated.obj", "--set atlas.width=512 --set atlas.height=512"},
+    {"paint", "graphs/paint.yaml", "data/spot/spot.obj", "--set atlas.width=512 --set atlas.height=512"},
     {"shape-levels3", "graphs/shape.yaml", "data/bunny_small.obj", "--set surface.levels=3"},
 };
 

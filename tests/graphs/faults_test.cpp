@@ -28,7 +28,7 @@ struct Job {
 };
 const Job kShape{"graphs/shape.yaml", "data/bunny_small.obj", ""};
 // a smaller atlas image: the same nodes, a quarter of the baking and writing
-const Job kPaint{"graphs/paint.yaml", "data/spot_triangulated.obj", "--set atlas.width=512 --set atlas.height=512"};
+const Job kPaint{"graphs/paint.yaml", "data/spot/spot.obj", "--set atlas.width=512 --set atlas.height=512"};
 
 std::string args(const Job& job, const fs::path& cache, const fs::path& out, const std::string& extra = "") {
   return "run '" + (source_dir() / job.graph).string() + "' --input mesh='" + (source_dir() / job.mesh).string() +
