@@ -5,13 +5,20 @@
 //! has an 8-bit-only read_image/write_image pair of the io module; these names differ so
 //! both link.)
 //! \throw IoError when a file cannot be read or written, with the path and OIIO's reason.
+#include <cstdint>
 #include <string>
 
 #include "nodes/types.h"
 
 namespace patina {
 
+//! The largest image Patina reads: 16384 x 16384 pixels (a 16K texture; 3 GB as float RGB).
+inline constexpr std::uint64_t kMaxImagePixels = std::uint64_t(16384) * 16384;
+
 //! Reads an image as float RGB / RGBA (grey is expanded to RGB; extra channels dropped).
+//! PNG and JPEG files are checked first by their magic bytes and the size their header
+//! declares (at most kMaxImagePixels, and no more than the file's bytes can encode);
+//! \throw InvalidInput for those, for an empty image, or for one larger than kMaxImagePixels.
 Image load_image(const std::string& path);
 
 //! Writes by extension: .png / .jpg 8-bit, .tif / .tiff 16-bit, .exr half float.

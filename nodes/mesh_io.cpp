@@ -6,6 +6,7 @@
 
 #include "nodes/mesh_io.h"
 #include "nodes/image_io.h"
+#include "nodes/mesh_file_checks.h"
 
 #include <algorithm>
 #include <cctype>
@@ -356,6 +357,26 @@ ObjLines scan_obj(const std::string& text) {
     }
   }
   return o;
+}
+
+//! OpenMesh's OBJ reader opens every mtllib file and reads it to its end: a name that resolves
+//! to a device, pipe or folder would block it or feed it without end, so only regular files of
+//! a material library's size pass.
+void check_obj_materials(const std::string& text, const fs::path& dir, const std::string& name) {
+  constexpr std::uintmax_t kMaxMtlBytes = 64u << 20;
+  for (const auto& m : scan_obj(text).mtllibs) {
+    const fs::path p = dir / m;
+    std::error_code ec;
+    const auto st = fs::status(p, ec);
+    if (ec || !fs::exists(st)) continue;  // a missing library is a warning (read_raw_mesh)
+    if (!fs::is_regular_file(st))
+      throw InvalidInput(name + ": mtllib '" + m + "' names '" + p.string() +
+                         "', which is not a regular file (a folder, device or pipe); fix the mtllib line");
+    const auto bytes = fs::file_size(p, ec);
+    if (!ec && bytes > kMaxMtlBytes)
+      throw InvalidInput(name + ": material library '" + m + "' is " + std::to_string(bytes >> 20) +
+                         " MB; a material file is text of a few KB, so mtllib probably names the wrong file");
+  }
 }
 
 //! OpenMesh read fewer vertices than there are `v` lines: name the first unreadable one.
@@ -761,9 +782,13 @@ RawMesh read_raw_mesh(const std::string& path, bool repair_mode) {
   if (ext != ".ply" && ext != ".obj" && ext != ".off" && ext != ".stl")
     throw IoError(raw.name + ": unsupported mesh format '" + ext + "'; load-mesh reads .ply, .obj, .off and .stl");
   if (!fs::exists(path)) throw IoError(raw.name + ": file not found: '" + path + "'");
+  if (!fs::is_regular_file(path))
+    throw InvalidInput(raw.name + ": '" + path + "' is not a regular file (a folder, device or pipe); give a mesh file");
   std::string text = read_file(path);
   if (text.empty()) throw InvalidInput(raw.name + ": the file is empty (0 bytes); no vertices to load");
+  check_mesh_file_structure(text, ext, raw.name);
   check_text_finite(text, ext, raw.name);
+  if (ext == ".obj") check_obj_materials(text, fs::path(path).parent_path(), raw.name);
 
   RawImporter imp(raw);
   OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexColor | OpenMesh::IO::Options::VertexTexCoord |

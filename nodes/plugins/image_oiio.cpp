@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 
 #include <OpenImageIO/imageio.h>
@@ -26,6 +27,12 @@ PATINA_EXPORT int patina_image_load(const char* path_c, int* width, int* height,
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
     *error = path + ": empty image (" + std::to_string(spec.width) + "x" + std::to_string(spec.height) + ")";
+    return 2;
+  }
+  if (std::uint64_t(spec.width) * std::uint64_t(spec.height) > kPatinaImageMaxPixels || spec.nchannels > 64) {
+    *error = path + ": the image header declares " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+             "x" + std::to_string(spec.nchannels) + " values, more than Patina reads (" + std::to_string(kPatinaImageMaxPixels) +
+             " pixels); the header is corrupt or the image must be scaled down";
     return 2;
   }
   const int nc = spec.nchannels;

@@ -13,6 +13,9 @@ extern "C" {
 constexpr int kPatinaImagePluginAbi = 1;
 using PatinaImageAbiFn = int (*)();
 
+//! The largest image the plugin decodes (kMaxImagePixels of nodes/image_io.h).
+constexpr unsigned long long kPatinaImageMaxPixels = 16384ull * 16384ull;
+
 //! Reads any format OpenImageIO reads as float RGB or RGBA in [0, 1], rows top first.
 using PatinaImageLoadFn = int (*)(const char* path, int* width, int* height, int* channels,
                                   std::vector<float>* pixels, std::string* error);

@@ -237,8 +237,8 @@ TEST(LoadMeshErrors, FileProblems) {
   TempDir d;
   EXPECT_THAT(load_error<IoError>(d.file("missing.obj")), HasSubstr("not found"));
   EXPECT_THAT(load_error<IoError>(d.write("mesh.xyz", "1 2 3\n")), HasSubstr("unsupported mesh format '.xyz'"));
-  EXPECT_THAT(load_error<IoError>(d.write("garbage.ply", "this is not a ply\n")),
-              AllOf(HasSubstr("garbage.ply"), HasSubstr("could not parse")));
+  EXPECT_THAT(load_error<InvalidInput>(d.write("garbage.ply", "this is not a ply\n")),
+              AllOf(HasSubstr("garbage.ply"), HasSubstr("not a PLY file")));
 }
 
 // --- repair --------------------------------------------------------------------------------
