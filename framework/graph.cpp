@@ -1,6 +1,10 @@
 #include "framework/graph.h"
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -106,7 +110,17 @@ SourceLoc loc_of(const std::string& file, const YAML::Node& n) {
   return SourceLoc{file, m.line + 1, m.column + 1};
 }
 
-json yaml_to_json(const YAML::Node& n) {
+//! A parameter value too large or too deeply nested to convert (aliases can make a few lines
+//! of YAML stand for billions of values, or refer to themselves).
+struct ValueTooLarge : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
+json yaml_to_json(const YAML::Node& n, std::size_t& budget, int depth = 0) {
+  if (budget == 0 || depth > 64)
+    throw ValueTooLarge(depth > 64 ? "is nested more than 64 levels deep (a YAML alias that refers to itself?)"
+                                   : "has more than 100000 values (YAML aliases expanding without end?)");
+  --budget;
   switch (n.Type()) {
     case YAML::NodeType::Null:
     case YAML::NodeType::Undefined: return nullptr;
@@ -122,26 +136,83 @@ json yaml_to_json(const YAML::Node& n) {
         if (pos == s.size()) return v;
       } catch (...) {
       }
-      try {
-        std::size_t pos = 0;
-        double v = std::stod(s, &pos);
-        if (pos == s.size()) return v;
-      } catch (...) {
+      if (!s.empty() && !std::isspace(static_cast<unsigned char>(s[0]))) {
+        // a number, kept even when it overflows (1e999 -> inf), so that validation says why
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (end == s.c_str() + s.size()) return v;
       }
       return s;
     }
     case YAML::NodeType::Sequence: {
       json a = json::array();
-      for (const auto& e : n) a.push_back(yaml_to_json(e));
+      for (const auto& e : n) a.push_back(yaml_to_json(e, budget, depth + 1));
       return a;
     }
     case YAML::NodeType::Map: {
       json o = json::object();
-      for (const auto& kv : n) o[kv.first.Scalar()] = yaml_to_json(kv.second);
+      for (const auto& kv : n) o[kv.first.IsScalar() ? kv.first.Scalar() : std::string()] = yaml_to_json(kv.second, budget, depth + 1);
       return o;
     }
   }
   return nullptr;
+}
+
+json yaml_to_json(const YAML::Node& n) {
+  std::size_t budget = 100000;
+  return yaml_to_json(n, budget);
+}
+
+//! What YAML and JSON text must be: UTF-8 without NUL bytes. UTF-16 and UTF-32 files are
+//! recognised by their byte-order mark; a UTF-8 one is dropped. \throw ConfigError at the
+//! first bad byte, as file:line:col.
+void check_text_encoding(std::string& text, const std::string& file) {
+  auto at = [&](std::size_t i) {
+    int line = 1, col = 1;
+    for (std::size_t k = 0; k < i; ++k) {
+      if (text[k] == '\n') ++line, col = 1;
+      else if ((static_cast<unsigned char>(text[k]) & 0xC0) != 0x80) ++col;
+    }
+    return SourceLoc{file, line, col}.str();
+  };
+  auto starts = [&](std::initializer_list<unsigned char> bom) {
+    if (text.size() < bom.size()) return false;
+    std::size_t i = 0;
+    for (unsigned char c : bom)
+      if (static_cast<unsigned char>(text[i++]) != c) return false;
+    return true;
+  };
+  if (starts({0x00, 0x00, 0xFE, 0xFF}) || starts({0xFF, 0xFE, 0x00, 0x00}))
+    throw ConfigError(file + ":1:1: the file is UTF-32 encoded (byte-order mark); save it as UTF-8");
+  if (starts({0xFE, 0xFF}) || starts({0xFF, 0xFE}))
+    throw ConfigError(file + ":1:1: the file is UTF-16 encoded (byte-order mark); save it as UTF-8");
+  if (starts({0xEF, 0xBB, 0xBF})) text.erase(0, 3);
+  for (std::size_t i = 0; i < text.size();) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == 0)
+      throw ConfigError(at(i) + ": NUL byte in the graph file; a graph is UTF-8 text (is this a binary or UTF-16 file?)");
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    // the length and the smallest value of a multi-byte sequence (no overlongs, no surrogates)
+    const int len = (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    bool ok = len > 0 && i + len <= text.size();
+    std::uint32_t cp = ok ? (c & (0x7F >> len)) : 0;
+    for (int k = 1; ok && k < len; ++k) {
+      const unsigned char d = static_cast<unsigned char>(text[i + k]);
+      ok = (d & 0xC0) == 0x80;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    if (ok) ok = (len == 2 && cp >= 0x80) || (len == 3 && cp >= 0x800 && (cp < 0xD800 || cp > 0xDFFF)) ||
+                 (len == 4 && cp >= 0x10000 && cp <= 0x10FFFF);
+    if (!ok) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02X", c);
+      throw ConfigError(at(i) + ": invalid UTF-8 (byte " + hex + "); save the graph file as UTF-8");
+    }
+    i += std::size_t(len);
+  }
 }
 
 std::string join(const std::vector<std::string>& v, const std::string& sep = ", ") {
@@ -537,7 +608,13 @@ class Loader {
                   return error(r, "sweep reference row: expected a list of " + std::to_string(sw.reference_columns.size()) +
                                       " values, one per column");
                 std::vector<json> row;
-                for (const auto& c : r) row.push_back(yaml_to_json(c));
+                for (const auto& c : r) {
+                  try {
+                    row.push_back(yaml_to_json(c));
+                  } catch (const std::invalid_argument& ex) {
+                    return error(c, std::string("sweep reference value ") + ex.what());
+                  }
+                }
                 sw.reference_rows.push_back(std::move(row));
               }
             }
@@ -604,8 +681,10 @@ void apply_set(Graph& g, const Registry& registry, const std::string& assignment
   }
 }
 
-Graph load_graph_text(const std::string& text, const std::string& file_name, const fs::path& base_dir,
+Graph load_graph_text(const std::string& raw_text, const std::string& file_name, const fs::path& base_dir,
                       const Registry& registry, const GraphOverrides& overrides) {
+  std::string text = raw_text;
+  check_text_encoding(text, file_name);
   Loader loader(registry, file_name);
   YAML::Node root;
   try {
@@ -614,11 +693,21 @@ Graph load_graph_text(const std::string& text, const std::string& file_name, con
     throw ConfigError(SourceLoc{file_name, e.mark.line + 1, e.mark.column + 1}.str() + ": YAML syntax error: " + e.msg);
   }
   Graph g = loader.load(root, base_dir, overrides);
-  g.file_hash = hash_bytes(text.data(), text.size());
+  g.file_hash = hash_bytes(raw_text.data(), raw_text.size());
   return g;
 }
 
 Graph load_graph(const fs::path& file, const Registry& registry, const GraphOverrides& overrides) {
+  std::error_code ec;
+  if (fs::exists(file, ec) && !fs::is_regular_file(file, ec))
+    throw ConfigError(file.string() + ":1:1: not a regular file (a folder, device or pipe); give a graph file");
+  // a graph is a few KB of text; anything this large is the wrong file (and would take
+  // yaml-cpp minutes and gigabytes to parse)
+  constexpr std::uintmax_t kMaxGraphBytes = 16u << 20;
+  const auto bytes = fs::file_size(file, ec);
+  if (!ec && bytes > kMaxGraphBytes)
+    throw ConfigError(file.string() + ":1:1: the graph file is " + std::to_string(bytes >> 20) +
+                      " MB; graph files are YAML text of a few KB (the limit is 16 MB): is this the right file?");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ConfigError(file.string() + ": cannot open graph file");
   std::stringstream ss;

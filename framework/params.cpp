@@ -98,13 +98,28 @@ std::string ParamSpec::range_text() const {
   return "";
 }
 
+//! A value as the user wrote it, for messages (JSON shows NaN and infinity as null).
+static std::string shown(const nlohmann::json& v) {
+  if (v.is_number_float() && !std::isfinite(v.get<double>())) return num(v.get<double>());
+  return v.dump();
+}
+
+//! true if a number anywhere in v is NaN or infinite
+static bool has_nonfinite(const nlohmann::json& v, int depth = 0) {
+  if (v.is_number_float()) return !std::isfinite(v.get<double>());
+  if (depth < 64 && (v.is_array() || v.is_object()))
+    for (const auto& e : v)
+      if (has_nonfinite(e, depth + 1)) return true;
+  return false;
+}
+
 nlohmann::json ParamSpec::validate(const nlohmann::json& raw) const {
   auto bounds = [&](double v, const nlohmann::json& got) {
     if ((min && v < *min) || (max && v > *max)) {
       std::string need = (min && max) ? "must be in " + range_text()
                          : min        ? "must be >= " + num(*min)
                                       : "must be <= " + num(*max);
-      throw std::invalid_argument(need + ", got " + got.dump());
+      throw std::invalid_argument(need + ", got " + shown(got));
     }
   };
   switch (kind) {
@@ -117,15 +132,17 @@ nlohmann::json ParamSpec::validate(const nlohmann::json& raw) const {
         double v = raw.get<double>();
         if (std::floor(v) == v && std::isfinite(v)) {
           bounds(v, raw);
+          // beyond 2^63 a double does not convert to an integer
+          if (std::fabs(v) >= 9.2e18) throw std::invalid_argument("is too large for an integer, got " + shown(raw));
           return static_cast<long long>(v);
         }
       }
-      throw std::invalid_argument("must be an integer, got " + raw.dump());
+      throw std::invalid_argument("must be an integer, got " + shown(raw));
     }
     case ParamKind::Real: {
       if (!raw.is_number()) throw std::invalid_argument("must be a number, got " + raw.dump());
       double v = raw.get<double>();
-      if (!std::isfinite(v)) throw std::invalid_argument("must be finite, got " + raw.dump());
+      if (!std::isfinite(v)) throw std::invalid_argument("must be a finite number, got " + shown(raw));
       bounds(v, raw);
       return v;
     }
@@ -141,7 +158,9 @@ nlohmann::json ParamSpec::validate(const nlohmann::json& raw) const {
         if (c == raw.get<std::string>()) return raw;
       throw std::invalid_argument("must be " + range_text() + ", got " + raw.dump());
     }
-    case ParamKind::Json: return raw;
+    case ParamKind::Json:
+      if (has_nonfinite(raw)) throw std::invalid_argument("must not contain NaN or infinite numbers, got " + raw.dump());
+      return raw;
   }
   return raw;
 }
@@ -153,7 +172,10 @@ nlohmann::json ParamSpec::parse_text(const std::string& text) const {
   } else {
     try {
       raw = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error&) {
+    } catch (const nlohmann::json::out_of_range&) {
+      // a number JSON cannot hold (1e999): say so rather than "not a number"
+      throw std::invalid_argument("is out of range: '" + text + "'");
+    } catch (const nlohmann::json::exception&) {
       if (kind == ParamKind::Json) throw std::invalid_argument("is not valid JSON: '" + text + "'");
       raw = text;  // validate() reports the type problem
     }

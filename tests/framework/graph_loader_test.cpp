@@ -213,3 +213,110 @@ TEST_F(GraphLoader, DotListsNodesAndWires) {
 }
 
 }  // namespace
+
+// --- malformed graph files: every one is a file:line:col ConfigError before anything runs -------
+
+TEST_F(GraphLoader, SelfReferenceIsACycle) {
+  auto e = error_of("nodes:\n  x: {type: add, in: {a: x.sum}}\n");
+  EXPECT_NE(e.find("g.yaml:2:3: cycle in the graph: x -> x"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, HugeNumbers) {
+  auto e = error_of("nodes:\n  a: {type: const, params: {value: 1e999}}\n");
+  EXPECT_NE(e.find("g.yaml:2:36: node 'a' (const): parameter 'value' must be a finite number, got inf"),
+            std::string::npos)
+      << e;
+  e = error_of("nodes:\n  a: {type: const}\n  b: {type: scale, in: {in: a.out}, params: {iterations: 99999999999999999999}}\n");
+  EXPECT_NE(e.find("g.yaml:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("parameter 'iterations' must be in [1, 1000], got 1e+20"), std::string::npos) << e;
+  // an integer beyond 2^63 without a declared maximum: refused, not converted
+  auto n = ParamSpec::integer("n", 0, std::nullopt, std::nullopt, "unbounded");
+  EXPECT_THROW(n.validate(1e30), std::invalid_argument);
+  EXPECT_EQ(n.validate(123.0).get<long long>(), 123);
+  // --set with a number JSON cannot hold
+  e = error_of("nodes:\n  a: {type: const}\n", {{}, {"a.value=1e999"}});
+  EXPECT_NE(e.find("--set a.value=1e999: node 'a' (const): parameter 'value' is out of range"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, NanAndInfinityParameters) {
+  for (const std::string v : {"nan", "NaN", "inf", "-inf", "-Infinity"}) {
+    auto e = error_of("nodes:\n  a: {type: const, params: {value: " + v + "}}\n");
+    EXPECT_NE(e.find("g.yaml:2:36: node 'a' (const): parameter 'value' must be a finite number"), std::string::npos)
+        << v << ": " << e;
+  }
+  auto e = error_of("nodes:\n  a: {type: const, params: {value: .nan}}\n");
+  EXPECT_NE(e.find("g.yaml:2:36:"), std::string::npos) << e;
+  e = error_of("nodes:\n  a: {type: const}\n  b: {type: scale, in: {in: a.out}, params: {iterations: inf}}\n");
+  EXPECT_NE(e.find("parameter 'iterations' must be an integer, got inf"), std::string::npos) << e;
+  auto j = ParamSpec::json("j", nlohmann::json::object(), "structured");
+  EXPECT_THROW(j.validate(nlohmann::json::parse("[1, 2]").emplace_back(std::nan(""))), std::invalid_argument);
+}
+
+TEST_F(GraphLoader, WrongEncodings) {
+  const std::string ok = "nodes:\n  a: {type: const}\n";
+  // a UTF-8 byte-order mark is fine
+  EXPECT_EQ(load("\xEF\xBB\xBF" + ok).nodes.size(), 1u);
+  auto e = error_of(std::string("\xFF\xFEn\0o\0d\0e\0s\0", 12));
+  EXPECT_NE(e.find("g.yaml:1:1: the file is UTF-16 encoded"), std::string::npos) << e;
+  e = error_of(std::string("\xFE\xFF\0n\0o", 6));
+  EXPECT_NE(e.find("g.yaml:1:1: the file is UTF-16 encoded"), std::string::npos) << e;
+  e = error_of(std::string("\xFF\xFE\0\0n\0\0\0", 8));
+  EXPECT_NE(e.find("g.yaml:1:1: the file is UTF-32 encoded"), std::string::npos) << e;
+  e = error_of("nodes:\n  a: {type: const, doc: caf\xE9}\n");  // Latin-1
+  EXPECT_NE(e.find("g.yaml:2:28: invalid UTF-8 (byte 0xE9)"), std::string::npos) << e;
+  e = error_of("nodes:\n  a: {type: \xC0\xAF}\n");  // an overlong '/'
+  EXPECT_NE(e.find("g.yaml:2:13: invalid UTF-8 (byte 0xC0)"), std::string::npos) << e;
+  e = error_of(std::string("nodes:\n  a: {type: co\0nst}\n", 26));
+  EXPECT_NE(e.find("g.yaml:2:15: NUL byte"), std::string::npos) << e;
+  // characters beyond ASCII are fine where a name or doc may hold them
+  EXPECT_EQ(load("nodes:\n  a: {type: const, doc: \"caf\xC3\xA9 \xE2\x86\x92 \xF0\x9F\x98\x80\"}\n").nodes.size(), 1u);
+}
+
+TEST_F(GraphLoader, SelfReferentialAndExplodingAliases) {
+  // an alias inside its own anchor, and aliases that expand to 10^9 values
+  auto e = error_of("nodes:\n  a: {type: const, params: {value: &v [1, *v]}}\n");
+  EXPECT_NE(e.find("g.yaml:2:"), std::string::npos) << e;
+  std::string laughs = "l0: &l0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+  for (int i = 1; i < 9; ++i)
+    laughs += "l" + std::to_string(i) + ": &l" + std::to_string(i) + " [" +
+              [&] {
+                std::string s;
+                for (int k = 0; k < 10; ++k) s += (k ? ", *l" : "*l") + std::to_string(i - 1);
+                return s;
+              }() +
+              "]\n";
+  e = error_of("description: &d\n  " + [&] {
+    std::string s;
+    for (char c : laughs) s += c == '\n' ? std::string("\n  ") : std::string(1, c);
+    return s;
+  }() + "\nnodes:\n  a: {type: const, params: {value: *l8}}\n");
+  EXPECT_NE(e.find("g.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("more than 100000 values"), std::string::npos) << e;
+}
+
+TEST_F(GraphLoader, HugeAndSpecialFiles) {
+  // 100 MB of YAML is refused from its size, without reading it
+  const fs::path big = dir / "big.yaml";
+  {
+    std::ofstream out(big, std::ios::binary);
+    const std::string line = "# " + std::string(1021, 'x') + "\n";
+    for (int i = 0; i < 100 * 1024; ++i) out << line;
+  }
+  try {
+    load_graph(big, reg);
+    ADD_FAILURE() << "a 100 MB graph loaded";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("big.yaml:1:1: the graph file is 100 MB"), std::string::npos) << e.what();
+  }
+  fs::remove(big);
+  try {
+    load_graph(dir, reg);
+    ADD_FAILURE() << "a folder loaded as a graph";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(":1:1: not a regular file"), std::string::npos) << e.what();
+  }
+  auto e = error_of("");
+  EXPECT_NE(e.find("g.yaml"), std::string::npos) << e;
+  e = error_of("- just\n- a list\n");
+  EXPECT_NE(e.find("g.yaml:1:1: a graph file is a map"), std::string::npos) << e;
+}
