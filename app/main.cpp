@@ -265,11 +265,12 @@ int main(int argc, char** argv) {
       // Values of declared outputs are needed; everything else only as far as needed.
       RunReport rep = ex.run(g, eo);
       write_reports(out, g, rep);
-      bool failed = false;
+      bool failed = false, bad_input = false;
       for (const auto& n : rep.nodes)
         if (n.status == NodeStatus::Failed) {
           std::fprintf(stderr, "error: node '%s' (%s) failed: %s\n", n.id.c_str(), n.type.c_str(), n.error.c_str());
           failed = true;
+          bad_input |= n.bad_input;
         }
       if (!failed && with_renders) {
         if (!render_run) throw ConfigError("--render: this patina was built without the viewer (PATINA_BUILD_VIEWER=OFF)");
@@ -318,7 +319,7 @@ int main(int argc, char** argv) {
       }
       std::printf("report: %s\n", (out / "report.html").string().c_str());
       std::printf("        %s\n", (out / "report.json").string().c_str());
-      return failed ? 1 : 0;
+      return failed ? (bad_input ? 2 : 1) : 0;  // 2: bad input data, like a bad graph
     }
     if (*nodes) {
       if (nodes_json) std::printf("%s\n", registry.catalogue_json().dump(2).c_str());

@@ -266,6 +266,7 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
       s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
       s.run.status = NodeStatus::Failed;
       s.run.error = e.what();
+      s.run.bad_input = dynamic_cast<const InvalidInput*>(&e) != nullptr;
     }
   };
 

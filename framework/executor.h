@@ -27,6 +27,7 @@ struct NodeRun {
   NodeStatus status = NodeStatus::NotRun;
   double seconds = 0;  //!< compute time for a miss, load time for a hit
   std::string error;
+  bool bad_input = false;  //!< failed on InvalidInput: bad data handed to the node (exit code 2)
 };
 
 struct InputRun {
