@@ -235,6 +235,11 @@ PlyHeader parse_ply_header(std::string_view b, const std::string& name) {
       if (toks.size() != 3 || toks[0] != "format")
         fail(name, at + ": expected 'format ascii 1.0' (or binary_little_endian / binary_big_endian), got " +
                        shown(raw) + "; OpenMesh's PLY reader needs the format on the second line");
+      // a version OpenMesh cannot read as a number leaves its stream failed and its header
+      // loop spinning
+      if (!decimal_token(toks[2]))
+        fail(name, at + ": the format version " + shown(toks[2]) + " is not a number; write 'format " +
+                       std::string(toks[1]) + " 1.0'");
       if (toks[1] == "ascii") {
       } else if (toks[1] == "binary_little_endian") {
         h.binary = true;

@@ -208,6 +208,9 @@ TEST(MalformedMeshFiles, PlyLayoutsOpenMeshWouldMisread) {
               AllOf(HasSubstr("f.ply"), HasSubstr("line 5"), HasSubstr("unknown property type")));
   EXPECT_THAT(refusal(d.write("g.ply", with_header("comment a cube", "bogus a cube"))),
               AllOf(HasSubstr("g.ply"), HasSubstr("'bogus'")));
+  // a version the reader cannot read as a number stopped its stream: its header loop spun
+  EXPECT_THAT(refusal(d.write("v.ply", with_header("ascii 1.0", "ascii vertex_indic1.0"))),
+              AllOf(HasSubstr("v.ply"), HasSubstr("line 2"), HasSubstr("format version")));
   // a value the reader cannot read leaves its stream stuck: named with its line
   std::string s = cube_ply_ascii();
   s.replace(s.find("1.000000"), 8, "1.0.0");
