@@ -51,7 +51,7 @@ int nearest_vertex(const OMesh& m, const Vec3& p) {
   for (auto v : m.vertices()) {
     if (m.is_isolated(v)) continue;
     const double d = (m.point(v) - p).sqrnorm();
-    if (d < bd) bd = d, best = v.idx();
+    if (best < 0 || d < bd) bd = d, best = v.idx();  // best < 0: every distance may overflow to inf
   }
   return best;
 }
@@ -78,6 +78,7 @@ Constraints parse_constraints(const TriMesh& tm, const std::string& text, const 
         throw InvalidInput(at + ": unknown key '" + it.key() + "' (use vertices, points, closed)");
     std::vector<int> ids;
     if (curve.contains("vertices")) {
+      if (!curve["vertices"].is_array()) throw InvalidInput(at + ": \"vertices\" must be a list of vertex ids");
       for (const auto& v : curve["vertices"]) {
         if (!v.is_number_integer()) throw InvalidInput(at + ": vertex ids must be integers");
         const long long id = v.get<long long>();
@@ -87,6 +88,7 @@ Constraints parse_constraints(const TriMesh& tm, const std::string& text, const 
         ids.push_back(int(id));
       }
     } else if (curve.contains("points")) {
+      if (!curve["points"].is_array()) throw InvalidInput(at + ": \"points\" must be a list of [x, y, z]");
       for (const auto& p : curve["points"]) {
         if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
           throw InvalidInput(at + ": each point must be [x, y, z]");
@@ -96,6 +98,8 @@ Constraints parse_constraints(const TriMesh& tm, const std::string& text, const 
       throw InvalidInput(at + ": needs \"vertices\" or \"points\"");
     }
     if (ids.size() < 2) throw InvalidInput(at + ": needs at least 2 vertices");
+    if (curve.contains("closed") && !curve["closed"].is_boolean())
+      throw InvalidInput(at + ": \"closed\" must be true or false, got " + curve["closed"].dump());
     if (curve.value("closed", false)) ids.push_back(ids.front());
     for (std::size_t i = 0; i + 1 < ids.size(); ++i) {
       const auto path = edge_path(m, ids[i], ids[i + 1], at);

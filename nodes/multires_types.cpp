@@ -84,12 +84,42 @@ std::shared_ptr<MultiresSurface> read_surface(BinaryReader& r) {
                       std::to_string(int(s->finest_split[f])) + "; expected 0 or 1)");
   }
   // cross-checks so a damaged file is rejected here rather than crashing a node later
-  for (std::size_t l = 0; l < s->levels.size(); ++l)
-    for (const auto& f : s->levels[l].faces)
+  auto corrupt = [](const std::string& what) { throw IoError("MultiresSurface: corrupt data (" + what + ")"); };
+  for (std::size_t l = 0; l < s->levels.size(); ++l) {
+    const auto& lv = s->levels[l];
+    for (const auto& f : lv.faces)
       for (int v : f)
-        if (v < 0 || v >= int(s->levels[l].points.size()))
+        if (v < 0 || v >= int(lv.points.size()))
           throw IoError("MultiresSurface: level " + std::to_string(l) + " has a face with vertex id " +
-                        std::to_string(v) + " outside [0, " + std::to_string(s->levels[l].points.size()) + ")");
+                        std::to_string(v) + " outside [0, " + std::to_string(lv.points.size()) + ")");
+    for (const auto& p : lv.points)
+      if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+        corrupt("level " + std::to_string(l) + " has a non-finite point");
+    // every level splits each quad of the one before into 4 (this also bounds the refinement
+    // a reader of the hierarchy does by the size of the file)
+    if (l > 0 && lv.faces.size() != 4 * s->levels[l - 1].faces.size())
+      corrupt("level " + std::to_string(l) + " has " + std::to_string(lv.faces.size()) + " quads, level " +
+              std::to_string(l - 1) + " " + std::to_string(s->levels[l - 1].faces.size()) +
+              "; each level has 4 times the quads of the one before");
+  }
+  auto per_level = [&](const auto& lists, const char* what) {
+    if (lists.size() > s->levels.size())
+      corrupt(std::to_string(lists.size()) + " " + what + " levels for " + std::to_string(s->levels.size()) + " levels");
+    for (std::size_t l = 0; l < lists.size(); ++l)
+      if (!lists[l].empty() && lists[l].size() != s->levels[l].points.size())
+        corrupt(std::string(what) + " of level " + std::to_string(l) + ": " + std::to_string(lists[l].size()) +
+                " for " + std::to_string(s->levels[l].points.size()) + " points");
+  };
+  per_level(s->details, "detail");
+  per_level(s->level_colors, "color");
+  per_level(s->level_uvs, "UV");
+  if (!s->finest_colors.empty() && (s->levels.empty() || s->finest_colors.size() != s->levels.back().points.size()))
+    corrupt(std::to_string(s->finest_colors.size()) + " finest colors for " +
+            std::to_string(s->levels.empty() ? 0 : s->levels.back().points.size()) + " finest points");
+  for (const auto& c : s->creases)
+    if (s->levels.empty() || c[0] < 0 || c[1] < 0 || c[0] >= int(s->levels[0].points.size()) ||
+        c[1] >= int(s->levels[0].points.size()))
+      corrupt("sharp edge (" + std::to_string(c[0]) + ", " + std::to_string(c[1]) + ") outside the level-0 points");
   return s;
 }
 
