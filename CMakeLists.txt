@@ -23,6 +23,16 @@ if(PATINA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# libFuzzer harnesses tests/fuzz/fuzz_*.cpp (clang only; scripts/fuzz.sh builds them in build-fuzz/)
+option(PATINA_FUZZ "coverage-guided fuzzing harnesses (clang, libFuzzer + ASan + UBSan)" OFF)
+if(PATINA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "PATINA_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(PkgConfig REQUIRED)
 find_package(OpenMesh REQUIRED)
@@ -100,6 +110,34 @@ if(PATINA_BUILD_VIEWER)
   add_dependencies(patina patina-view)
 endif()
 
+# --- fuzzing: one libFuzzer executable per harness (tests/fuzz/fuzz_target.h) -------------
+file(GLOB PATINA_FUZZ_HARNESSES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_*.cpp)
+list(FILTER PATINA_FUZZ_HARNESSES EXCLUDE REGEX "fuzz_(support|replay_test)\\.cpp$")
+if(PATINA_FUZZ)
+  # the readers and the nodes and value types the harnesses register (tests/fuzz/fuzz_support.cpp),
+  # without the geometry kernels: instrumented builds are slow
+  add_library(patina_fuzz_readers STATIC ${PATINA_FRAMEWORK_SOURCES}
+    ${CMAKE_SOURCE_DIR}/nodes/mesh_io.cpp ${CMAKE_SOURCE_DIR}/nodes/mesh_file_checks.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/image_io.cpp ${CMAKE_SOURCE_DIR}/nodes/types.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/load_constraints.cpp ${CMAKE_SOURCE_DIR}/nodes/detect_features.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/multires_types.cpp ${CMAKE_SOURCE_DIR}/nodes/multires_analysis.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/mesh_measures.cpp ${CMAKE_SOURCE_DIR}/nodes/load_mesh.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/save_mesh.cpp ${CMAKE_SOURCE_DIR}/nodes/smooth_normals.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/domain_types.cpp)
+  target_include_directories(patina_fuzz_readers PUBLIC ${CMAKE_SOURCE_DIR})
+  target_compile_definitions(patina_fuzz_readers PUBLIC _USE_MATH_DEFINES PRIVATE PATINA_VERSION="${PROJECT_VERSION}")
+  target_link_libraries(patina_fuzz_readers PUBLIC nlohmann_json::nlohmann_json TBB::tbb OpenMeshCore Eigen3::Eigen
+    yaml-cpp PkgConfig::XXHASH ${CMAKE_DL_LIBS} PRIVATE patina_osd)
+  add_dependencies(patina_fuzz_readers patina_image_oiio)
+  foreach(src ${PATINA_FUZZ_HARNESSES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src} ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_support.cpp)
+    target_compile_definitions(${name} PRIVATE PATINA_FUZZ_LIBFUZZER=1)
+    target_link_libraries(${name} PRIVATE patina_fuzz_readers)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()
+
 # --- tests: one executable per *_test.cpp ------------------------------------------------
 if(PATINA_BUILD_TESTS)
   enable_testing()
@@ -130,6 +168,14 @@ if(PATINA_BUILD_TESTS)
         PROPERTIES LABELS ${suite} DISCOVERY_TIMEOUT 60)
     endforeach()
   endforeach()
+  # the fuzz harnesses' bodies replaying the committed corpora and regressions, no libFuzzer
+  add_executable(fuzz_replay_test ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_replay_test.cpp
+    ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_support.cpp ${PATINA_FUZZ_HARNESSES})
+  target_compile_options(fuzz_replay_test PRIVATE ${PATINA_WARNINGS})
+  target_link_libraries(fuzz_replay_test PRIVATE patina_fixtures GTest::gtest_main)
+  add_dependencies(fuzz_replay_test patina)
+  gtest_discover_tests(fuzz_replay_test DISCOVERY_MODE PRE_TEST TEST_PREFIX "fuzz/"
+    PROPERTIES LABELS fuzz DISCOVERY_TIMEOUT 60)
 endif()
 
 # --- benchmarks (not tests) --------------------------------------------------------------

@@ -1,0 +1,7 @@
+// Fuzz harness: the .ply reader (nodes/mesh_io.cpp read_raw_mesh / load_mesh_file).
+#include "tests/fuzz/fuzz_mesh.h"
+
+PATINA_FUZZ_TARGET(ply) {
+  const auto file = patina::fuzz::write_scratch("input.ply", std::string_view(reinterpret_cast<const char*>(data), size));
+  patina::fuzz::load_both_ways(file);
+}
