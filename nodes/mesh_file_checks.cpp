@@ -697,12 +697,48 @@ void check_stl(std::string_view b, const std::string& name) {
                    "or remove the trailing data");
 }
 
+// ---------------------------------------------------------------------------------------
+// OBJ
+
+//! OpenMesh's OBJ reader asserts (and aborts the process) on a face corner without a vertex
+//! index ("f /1"): every corner must be v, v/vt, v//vn or v/vt/vn with integer v != 0.
+void check_obj(std::string_view b, const std::string& name) {
+  std::size_t pos = 0;
+  int line_no = 0;
+  while (pos < b.size()) {
+    std::size_t e = b.find('\n', pos);
+    if (e == std::string_view::npos) e = b.size();
+    const std::string_view line = b.substr(pos, e - pos);
+    pos = e + 1;
+    ++line_no;
+    std::size_t i = 0;
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    if (i + 1 >= line.size() || line[i] != 'f' || !ws(line[i + 1])) continue;
+    auto toks = tokens_of(line.substr(i + 1));
+    for (const auto& t : toks) {
+      const std::size_t slash = t.find('/');
+      const std::string_view v = t.substr(0, slash);
+      long long idx = 0;
+      bool ok = integer_token(v, &idx) && idx != 0;
+      for (std::size_t k = slash; ok && k != std::string_view::npos && k < t.size(); ++k)
+        ok = t[k] == '/' || t[k] == '-' || (t[k] >= '0' && t[k] <= '9');
+      if (!ok)
+        fail(name, "line " + std::to_string(line_no) + ": face corner " + shown(t) +
+                       (v.empty() ? " has no vertex index" : idx == 0 && integer_token(v, &idx)
+                                                                 ? " has vertex index 0 (OBJ indices start at 1)"
+                                                                 : " is not an OBJ face corner") +
+                       "; expected v, v/vt, v//vn or v/vt/vn with whole numbers");
+    }
+  }
+}
+
 }  // namespace
 
 void check_mesh_file_structure(std::string_view bytes, const std::string& ext, const std::string& name) {
   if (ext == ".ply") check_ply(bytes, name);
   else if (ext == ".off") check_off(bytes, name);
   else if (ext == ".stl") check_stl(bytes, name);
+  else if (ext == ".obj") check_obj(bytes, name);
 }
 
 }  // namespace patina

@@ -298,6 +298,11 @@ TEST(MalformedMeshFiles, ObjMaterialLibraries) {
   d.write("junk.mtl", std::string("newmtl\nKd nan inf x\nmap_Kd\n\0\x01\xff map_Kd -o 1 tex.png\n", 40));
   auto loaded = load_mesh_file(d.write("junk.obj", "mtllib junk.mtl\nusemtl x\n" + obj));
   EXPECT_EQ(loaded.mesh.mesh.n_faces(), 1u);
+  // a corner without a vertex index made OpenMesh's OBJ reader assert (abort the process)
+  EXPECT_THAT(refusal(d.write("novertex.obj", "v 0 0 0\nvt 0 0\nf /1\n")),
+              AllOf(HasSubstr("novertex.obj"), HasSubstr("line 3"), HasSubstr("'/1' has no vertex index")));
+  EXPECT_THAT(refusal(d.write("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n")),
+              AllOf(HasSubstr("zero.obj"), HasSubstr("vertex index 0")));
   // indices far beyond the vertices
   EXPECT_THAT(refusal(d.write("far.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99999999999\n")), HasSubstr("far.obj"));
   EXPECT_THAT(refusal(d.write("far2.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 2147483647\n")),
