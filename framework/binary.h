@@ -76,6 +76,15 @@ class BinaryReader {
     pos_ += n * sizeof(T);
     return v;
   }
+  //! A count of items that take at least min_bytes each (> 0) in what follows: \throw IoError
+  //! when the data left cannot hold that many, so that a corrupt count never sizes a container.
+  std::uint64_t count(std::size_t min_bytes, const char* what = "items") {
+    const auto n = u64();
+    if (n > (data_.size() - pos_) / min_bytes)
+      throw IoError("binary data truncated (" + std::to_string(n) + " " + what + " of at least " +
+                    std::to_string(min_bytes) + " bytes, " + std::to_string(data_.size() - pos_) + " bytes left)");
+    return n;
+  }
   bool at_end() const { return pos_ == data_.size(); }
 
  private:

@@ -317,6 +317,13 @@ class Loader {
         continue;
       }
       std::string name = o.substr(0, eq);
+      try {
+        (void)json(o).dump();  // reports and manifests are JSON: the path must be UTF-8
+      } catch (const json::type_error&) {
+        errors_.push_back("--input " + json(o).dump(-1, ' ', false, json::error_handler_t::replace) +
+                          ": not valid UTF-8; rename the file or give it through a link with a UTF-8 name");
+        continue;
+      }
       fs::path p = fs::absolute(o.substr(eq + 1)).lexically_normal();
       bool found = false;
       for (auto& in : g.inputs)

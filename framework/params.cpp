@@ -114,6 +114,13 @@ static bool has_nonfinite(const nlohmann::json& v, int depth = 0) {
 }
 
 nlohmann::json ParamSpec::validate(const nlohmann::json& raw) const {
+  // text from the command line is not checked as UTF-8 like a graph file; JSON needs it
+  try {
+    (void)raw.dump();
+  } catch (const nlohmann::json::type_error&) {
+    throw std::invalid_argument("is not valid UTF-8 text: '" +
+                                raw.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "'");
+  }
   auto bounds = [&](double v, const nlohmann::json& got) {
     if ((min && v < *min) || (max && v > *max)) {
       std::string need = (min && max) ? "must be in " + range_text()

@@ -158,9 +158,12 @@ void write_image_binary(const Image& img, BinaryWriter& out) {
 Image read_image_binary(BinaryReader& in) {
   if (in.u32() != 1) throw IoError("image cache entry: unknown version");
   Image img;
-  img.width = int(in.i64());
-  img.height = int(in.i64());
-  img.channels = int(in.i64());
+  const auto w = in.i64(), h = in.i64(), c = in.i64();
+  if (w < 0 || h < 0 || c < 0 || w > (1 << 20) || h > (1 << 20) || c > 64)
+    throw IoError("image cache entry: size " + std::to_string(w) + "x" + std::to_string(h) + "x" + std::to_string(c));
+  img.width = int(w);
+  img.height = int(h);
+  img.channels = int(c);
   img.pixels = in.vec<float>();
   if (img.width < 0 || img.height < 0 || img.channels < 0 ||
       img.pixels.size() != std::size_t(img.width) * img.height * img.channels)
@@ -210,8 +213,7 @@ std::shared_ptr<const Atlas> read_atlas(BinaryReader& in) {
   a->corner_uvs = get_vec2s(in);
   auto fc = in.vec<std::int32_t>();
   a->face_chart.assign(fc.begin(), fc.end());
-  const auto nc = in.u64();
-  if (nc > (1u << 28)) throw IoError("atlas cache entry: implausible chart count");
+  const auto nc = in.count(100, "atlas charts");
   a->charts.resize(nc);
   for (auto& c : a->charts) {
     c.region = int(in.i64());

@@ -74,9 +74,12 @@ void write_image_bin(const Image& img, BinaryWriter& w) {
 
 Image read_image_bin(BinaryReader& r) {
   Image img;
-  img.width = int(r.i64());
-  img.height = int(r.i64());
-  img.channels = int(r.i64());
+  const auto w = r.i64(), h = r.i64(), c = r.i64();
+  if (w < 0 || h < 0 || c < 0 || w > (1 << 20) || h > (1 << 20) || c > 64)
+    throw IoError("corrupt Image entry: size " + std::to_string(w) + "x" + std::to_string(h) + "x" + std::to_string(c));
+  img.width = int(w);
+  img.height = int(h);
+  img.channels = int(c);
   img.pixels = r.vec<float>();
   if (img.width < 0 || img.height < 0 || img.channels < 0 ||
       img.pixels.size() != std::size_t(img.width) * img.height * img.channels)
@@ -151,8 +154,7 @@ ValuePtr read_partition(BinaryReader& r) {
   auto p = std::make_shared<Partition>();
   p->labels = r.vec<int>();
   p->num_regions = int(r.i64());
-  auto n = r.u64();
-  if (n > (1u << 30)) throw IoError("corrupt Partition entry: region count");
+  auto n = r.count(72, "Partition regions");
   p->regions.resize(n);
   for (auto& g : p->regions) {
     g.normal = r.pod<Vec3>();
@@ -175,8 +177,7 @@ void write_generators(const Generators& g, BinaryWriter& w) {
 
 ValuePtr read_generators(BinaryReader& r) {
   auto g = std::make_shared<Generators>();
-  auto n = r.u64();
-  if (n > (1u << 30)) throw IoError("corrupt Generators entry: seed count");
+  auto n = r.count(40, "Generators seeds");
   g->seeds.resize(n);
   for (auto& s : g->seeds) {
     s.face = int(r.i64());
@@ -204,8 +205,7 @@ void write_constraints(const Constraints& c, BinaryWriter& w) {
 
 ValuePtr read_constraints(BinaryReader& r) {
   auto c = std::make_shared<Constraints>();
-  auto n = r.u64();
-  if (n > (1u << 30)) throw IoError("corrupt Constraints entry: edge count");
+  auto n = r.count(20, "Constraints edges");
   c->edges.resize(n);
   for (auto& e : c->edges) {
     e.v0 = int(r.i64());
@@ -214,16 +214,13 @@ ValuePtr read_constraints(BinaryReader& r) {
     if (tag > 2) throw IoError("corrupt Constraints entry: edge tag " + std::to_string(tag));
     e.tag = Constraints::Tag(tag);
   }
-  auto nc = r.u64();
-  if (nc > (1u << 30)) throw IoError("corrupt Constraints entry: curve count");
+  auto nc = r.count(8, "Constraints curves");
   c->curves.resize(nc);
   for (auto& curve : c->curves) curve = r.vec<int>();
-  auto np = r.u64();
-  if (np > (1u << 30)) throw IoError("corrupt Constraints entry: curve point lists");
+  auto np = r.count(8, "Constraints curve point lists");
   c->curve_points.resize(np);
   for (auto& pts : c->curve_points) {
-    auto k = r.u64();
-    if (k > (1u << 30)) throw IoError("corrupt Constraints entry: curve point count");
+    auto k = r.count(24, "Constraints curve points");
     pts.resize(k);
     for (auto& q : pts) q[0] = r.f64(), q[1] = r.f64(), q[2] = r.f64();
   }
