@@ -324,7 +324,16 @@ class Loader {
                           ": not valid UTF-8; rename the file or give it through a link with a UTF-8 name");
         continue;
       }
-      fs::path p = fs::absolute(o.substr(eq + 1)).lexically_normal();
+      if (eq + 1 == o.size()) {
+        errors_.push_back("--input " + o + ": no path after '='; expected NAME=PATH");
+        continue;
+      }
+      std::error_code abs_ec;
+      fs::path p = fs::absolute(o.substr(eq + 1), abs_ec).lexically_normal();
+      if (abs_ec) {
+        errors_.push_back("--input " + o + ": cannot make the path absolute (" + abs_ec.message() + ")");
+        continue;
+      }
       bool found = false;
       for (auto& in : g.inputs)
         if (in.name == name) {

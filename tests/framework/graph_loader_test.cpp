@@ -177,6 +177,17 @@ TEST_F(GraphLoader, InputOverride) {
   EXPECT_EQ(gr.input("data")->path.filename(), "other.txt");
   auto e = error_of(g, {{"nope=" + (dir / "other.txt").string()}, {}});
   EXPECT_NE(e.find("the graph has no input 'nope'"), std::string::npos) << e;
+  e = error_of(g, {{"data="}, {}});
+  EXPECT_NE(e.find("--input data=: no path after '='"), std::string::npos) << e;
+  e = error_of(g, {{"data=caf\xE9.txt"}, {}});
+  EXPECT_NE(e.find("not valid UTF-8"), std::string::npos) << e;
+  // a --set text value that is not UTF-8 (a graph file's text is checked as a whole)
+  try {
+    ParamSpec::string("s", "", "text").parse_text("caf\xE9");
+    ADD_FAILURE() << "invalid UTF-8 accepted";
+  } catch (const std::invalid_argument& ex) {
+    EXPECT_NE(std::string(ex.what()).find("is not valid UTF-8 text"), std::string::npos) << ex.what();
+  }
 }
 
 TEST_F(GraphLoader, OutputWithUnknownFormat) {
