@@ -28,6 +28,7 @@ struct NodeRun {
   double seconds = 0;  //!< compute time for a miss, load time for a hit
   std::string error;
   std::string warning;  //!< e.g. why the value could not be cached (full disk); the run goes on
+  bool bad_input = false;  //!< failed on InvalidInput: bad data handed to the node (exit code 2)
 };
 
 struct InputRun {
