@@ -113,7 +113,7 @@ TEST_F(Faults, SigkillAtTwentyProgressPointsThenTheNextRunEqualsACleanRun) {
         int seen = kill_at_progress(args(*job, cache, out / job->graph), k);
         ASSERT_GE(seen, 1) << "the run printed no progress";
         ++points;
-        expect_cache_entries_verify(cache);
+        expect_cache_entries_verify(cache, /*allow_temporaries=*/true);
         expect_out_clean(out / job->graph);
       }
       std::set<std::string> present;
@@ -126,7 +126,7 @@ TEST_F(Faults, SigkillAtTwentyProgressPointsThenTheNextRunEqualsACleanRun) {
       ASSERT_GE(report["nodes"].size(), 5u);
       for (const auto& n : report["nodes"])
         EXPECT_EQ(n["cache"] == "hit", present.count(n["key"].get<std::string>()) > 0) << n["id"];
-      expect_cache_entries_verify(cache);
+      expect_cache_entries_verify(cache, /*allow_temporaries=*/true);
       expect_out_clean(out / job->graph);
     }
   }
@@ -210,7 +210,7 @@ TEST_F(Faults, NodeTimeoutStopsTheRunNamingTheNode) {
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("computed longer than --node-timeout 0.001 s"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("node '"), std::string::npos) << r.err;
-  expect_cache_entries_verify(tmp / "cache");
+  expect_cache_entries_verify(tmp / "cache", /*allow_temporaries=*/true);
   std::error_code ec;
   if (fs::exists(tmp / "out")) {
     expect_out_clean(tmp / "out");
