@@ -6,4 +6,4 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 "$root/scripts/install-deps.sh" packages.txt
 "$root/scripts/build.sh" --programs
 cd "$root"
-xvfb-run -a -s "-screen 0 1600x1200x24" "$root/build/patina" run graphs/shape.yaml --out out/shape --render "$@"
+xvfb-run -a -s "-screen 0 1600x1200x24" "${PATINA_BUILD_DIR:-$root/build}/patina" run graphs/shape.yaml --out out/shape --render "$@"
