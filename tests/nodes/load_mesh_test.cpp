@@ -21,6 +21,7 @@
 #include "nodes/register.h"
 #include "nodes/save_mesh.h"
 #include "tests/fixtures/meshes.h"
+#include "tests/fixtures/scratch_dir.h"
 
 namespace patina {
 namespace {
@@ -28,28 +29,8 @@ namespace fs = std::filesystem;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 
-class TempDir {
- public:
-  TempDir() {
-    static int counter = 0;
-    path_ = fs::temp_directory_path() /
-            ("patina_io_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string write(const std::string& name, const std::string& content) const {
-    auto p = path_ / name;
-    std::ofstream(p, std::ios::binary) << content;
-    return p.string();
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
+struct TempDir : fixtures::ScratchDir {
+  TempDir() : ScratchDir("io_test") {}
 };
 
 //! the message of the InvalidInput / IoError that loading throws ("" if it loads)

@@ -13,6 +13,7 @@
 #include "framework/errors.h"
 #include "nodes/image_io.h"
 #include "nodes/mesh_io.h"
+#include "tests/fixtures/scratch_dir.h"
 
 namespace patina {
 namespace {
@@ -22,26 +23,8 @@ using ::testing::AllOf;
 using ::testing::AnyOf;
 using ::testing::HasSubstr;
 
-class TempDir {
- public:
-  TempDir() {
-    static int counter = 0;
-    path_ = fs::temp_directory_path() / ("patina_bad_files_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string write(const std::string& name, const std::string& content) const {
-    auto p = path_ / name;
-    std::ofstream(p, std::ios::binary) << content;
-    return p.string();
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
+struct TempDir : fixtures::ScratchDir {
+  TempDir() : ScratchDir("bad_files") {}
 };
 
 //! The message of the InvalidInput loading throws; a load that succeeds, or throws anything
