@@ -68,21 +68,33 @@ target_link_libraries(patina_framework
   PRIVATE yaml-cpp PkgConfig::XXHASH ${CMAKE_DL_LIBS})
 target_compile_definitions(patina_framework PRIVATE PATINA_VERSION="${PROJECT_VERSION}")
 
-# --- nodes: mesh types, geometry kernels, one file per node ------------------------------
-file(GLOB PATINA_NODES_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/nodes/*.cpp)
+# --- geometry: the value types and partition helpers every stage shares -------------------
+# (nodes/geometry/ includes nothing from the stages above it; tests/layering_test.sh checks)
+file(GLOB PATINA_GEOMETRY_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/nodes/geometry/*.cpp)
+add_library(patina_geometry STATIC ${PATINA_GEOMETRY_SOURCES})
+target_compile_options(patina_geometry PRIVATE ${PATINA_WARNINGS})
+target_compile_definitions(patina_geometry PUBLIC _USE_MATH_DEFINES)
+target_link_libraries(patina_geometry PUBLIC patina_framework OpenMeshCore Eigen3::Eigen TBB::tbb)
+
+# --- nodes: one folder per stage of the method (docs/architecture.md) ---------------------
+set(PATINA_STAGES io segmentation domain multires paint metrics)
+set(PATINA_NODES_GLOBS ${CMAKE_SOURCE_DIR}/nodes/*.cpp)
+foreach(stage ${PATINA_STAGES})
+  list(APPEND PATINA_NODES_GLOBS ${CMAKE_SOURCE_DIR}/nodes/${stage}/*.cpp)
+endforeach()
+file(GLOB PATINA_NODES_SOURCES CONFIGURE_DEPENDS ${PATINA_NODES_GLOBS})
 add_library(patina_nodes STATIC ${PATINA_NODES_SOURCES})
 # OpenMesh's PropertyT<Vec3uc>::push_back, inlined into the mesh reader, trips GCC's
 # -Wmaybe-uninitialized on a value-initialised temporary inside OpenMesh's header.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/nodes/mesh_io.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/nodes/io/mesh_io.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 target_compile_options(patina_nodes PRIVATE ${PATINA_WARNINGS})
-target_compile_definitions(patina_nodes PUBLIC _USE_MATH_DEFINES)
 target_link_libraries(patina_nodes
-  PUBLIC patina_framework OpenMeshCore Eigen3::Eigen TBB::tbb
+  PUBLIC patina_geometry patina_framework OpenMeshCore Eigen3::Eigen TBB::tbb
   PRIVATE patina_osd embree)
 
 # OpenImageIO is loaded on the first image read/write (framework/plugin.h): linked directly it
 # adds ~250 shared libraries and ~0.5 s to every start of every program.
-add_library(patina_image_oiio MODULE ${CMAKE_SOURCE_DIR}/nodes/plugins/image_oiio.cpp)
+add_library(patina_image_oiio MODULE ${CMAKE_SOURCE_DIR}/nodes/io/plugins/image_oiio.cpp)
 target_include_directories(patina_image_oiio PRIVATE ${CMAKE_SOURCE_DIR})
 target_compile_options(patina_image_oiio PRIVATE ${PATINA_WARNINGS} -fvisibility=hidden)
 target_link_libraries(patina_image_oiio PRIVATE PkgConfig::OIIO)
@@ -124,13 +136,14 @@ if(PATINA_FUZZ)
   # the readers and the nodes and value types the harnesses register (tests/fuzz/fuzz_support.cpp),
   # without the geometry kernels: instrumented builds are slow
   add_library(patina_fuzz_readers STATIC ${PATINA_FRAMEWORK_SOURCES}
-    ${CMAKE_SOURCE_DIR}/nodes/mesh_io.cpp ${CMAKE_SOURCE_DIR}/nodes/mesh_file_checks.cpp
-    ${CMAKE_SOURCE_DIR}/nodes/image_io.cpp ${CMAKE_SOURCE_DIR}/nodes/types.cpp
-    ${CMAKE_SOURCE_DIR}/nodes/load_constraints.cpp ${CMAKE_SOURCE_DIR}/nodes/detect_features.cpp
-    ${CMAKE_SOURCE_DIR}/nodes/multires_types.cpp ${CMAKE_SOURCE_DIR}/nodes/multires_analysis.cpp
-    ${CMAKE_SOURCE_DIR}/nodes/mesh_measures.cpp ${CMAKE_SOURCE_DIR}/nodes/load_mesh.cpp
-    ${CMAKE_SOURCE_DIR}/nodes/save_mesh.cpp ${CMAKE_SOURCE_DIR}/nodes/smooth_normals.cpp
-    ${CMAKE_SOURCE_DIR}/nodes/domain_types.cpp)
+    ${CMAKE_SOURCE_DIR}/nodes/io/mesh_io.cpp ${CMAKE_SOURCE_DIR}/nodes/io/mesh_file_checks.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/io/image_io.cpp ${CMAKE_SOURCE_DIR}/nodes/geometry/types.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/io/load_constraints.cpp ${CMAKE_SOURCE_DIR}/nodes/segmentation/detect_features.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/multires/surface_io.cpp ${CMAKE_SOURCE_DIR}/nodes/multires/analysis.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/metrics/mesh_measures.cpp ${CMAKE_SOURCE_DIR}/nodes/io/load_mesh.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/io/save_mesh.cpp ${CMAKE_SOURCE_DIR}/nodes/segmentation/smooth_normals.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/geometry/domain_types.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/geometry/constraints.cpp ${CMAKE_SOURCE_DIR}/nodes/io/exporters.cpp)
   target_include_directories(patina_fuzz_readers PUBLIC ${CMAKE_SOURCE_DIR})
   target_compile_definitions(patina_fuzz_readers PUBLIC _USE_MATH_DEFINES PRIVATE PATINA_VERSION="${PROJECT_VERSION}")
   target_link_libraries(patina_fuzz_readers PUBLIC nlohmann_json::nlohmann_json TBB::tbb OpenMeshCore Eigen3::Eigen

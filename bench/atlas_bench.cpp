@@ -16,15 +16,15 @@
 #include <cstdio>
 #include <cstring>
 
-#include "nodes/atlas.h"
-#include "nodes/atlas_metrics.h"
-#include "nodes/bake.h"
-#include "nodes/chart_flatten.h"
-#include "nodes/chart_pack.h"
+#include "nodes/paint/atlas.h"
+#include "nodes/paint/atlas_metrics.h"
+#include "nodes/paint/bake.h"
+#include "nodes/paint/chart_flatten.h"
+#include "nodes/paint/chart_pack.h"
 #include "tests/nodes/atlas_testing.h"
-#if __has_include("nodes/normal_cvt.h")
-#include "nodes/normal_cvt.h"
-#include "nodes/smooth_normals.h"
+#if __has_include("nodes/segmentation/normal_cvt.h")
+#include "nodes/segmentation/normal_cvt.h"
+#include "nodes/segmentation/smooth_normals.h"
 #define PATINA_HAVE_NORMAL_CVT 1
 #endif
 

@@ -7,7 +7,7 @@
 #include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 
 #include "framework/allocator.h"
-#include "nodes/types.h"
+#include "nodes/geometry/types.h"
 
 namespace patina::bench {
 

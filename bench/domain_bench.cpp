@@ -13,8 +13,8 @@
 // the fixtures library is not linked into benchmarks; compile its one source here
 #include "tests/fixtures/domain_fixtures.cpp"
 
-#include "nodes/extract.h"
-#include "nodes/quadrangulate.h"
+#include "nodes/domain/extract.h"
+#include "nodes/domain/quadrangulate.h"
 
 using namespace patina;
 using namespace patina::testing;

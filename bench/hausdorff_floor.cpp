@@ -21,8 +21,8 @@
 #include <vector>
 
 #include "bench/bench_meshes.h"
-#include "nodes/hausdorff.h"
-#include "nodes/types.h"
+#include "nodes/metrics/hausdorff.h"
+#include "nodes/geometry/types.h"
 
 using namespace patina;
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;

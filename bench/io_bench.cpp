@@ -5,8 +5,8 @@
 
 #include <tbb/global_control.h>
 
-#include "nodes/mesh_io.h"
-#include "nodes/smooth_normals.h"
+#include "nodes/io/mesh_io.h"
+#include "nodes/segmentation/smooth_normals.h"
 
 namespace {
 using namespace patina;

@@ -9,7 +9,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "nodes/hausdorff.h"
+#include "nodes/metrics/hausdorff.h"
 
 using namespace patina;
 

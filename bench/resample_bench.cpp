@@ -12,16 +12,16 @@
 #include <memory>
 #include <string>
 
-#include "nodes/cleanup.h"
-#include "nodes/detect_features.h"
-#include "nodes/edit.h"
-#include "nodes/extract.h"
-#include "nodes/normal_cvt.h"
-#include "nodes/quadrangulate.h"
-#include "nodes/resample.h"
-#include "nodes/sample_regions.h"
-#include "nodes/smooth_normals.h"
-#include "nodes/spatial_cvt.h"
+#include "nodes/segmentation/cleanup.h"
+#include "nodes/segmentation/detect_features.h"
+#include "nodes/multires/edit.h"
+#include "nodes/domain/extract.h"
+#include "nodes/segmentation/normal_cvt.h"
+#include "nodes/domain/quadrangulate.h"
+#include "nodes/multires/resample.h"
+#include "nodes/segmentation/sample_regions.h"
+#include "nodes/segmentation/smooth_normals.h"
+#include "nodes/segmentation/spatial_cvt.h"
 #include "bench/bench_meshes.h"
 
 namespace {

@@ -12,13 +12,13 @@
 #include <cstring>
 #include <memory>
 
-#include "nodes/cleanup.h"
-#include "nodes/detect_features.h"
-#include "nodes/normal_cvt.h"
-#include "nodes/partition_util.h"
-#include "nodes/sample_regions.h"
-#include "nodes/smooth_normals.h"
-#include "nodes/spatial_cvt.h"
+#include "nodes/segmentation/cleanup.h"
+#include "nodes/segmentation/detect_features.h"
+#include "nodes/segmentation/normal_cvt.h"
+#include "nodes/geometry/partition_util.h"
+#include "nodes/segmentation/sample_regions.h"
+#include "nodes/segmentation/smooth_normals.h"
+#include "nodes/segmentation/spatial_cvt.h"
 #include "bench/bench_meshes.h"
 
 using namespace patina;

@@ -4,6 +4,7 @@ namespace patina {
 
 void register_all(Registry& registry) {
   register_types(registry);
+  register_value_exporters(registry);
   register_io_nodes(registry);
   register_smooth_normals(registry);
   register_segmentation_nodes(registry);

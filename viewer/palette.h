@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "nodes/types.h"
+#include "nodes/geometry/types.h"
 
 namespace patina::viewer {
 

@@ -1,7 +1,7 @@
 #include "framework/registry.h"
-#include "nodes/domain.h"
-#include "nodes/multires.h"
-#include "nodes/types.h"
+#include "nodes/geometry/domain.h"
+#include "nodes/geometry/multires.h"
+#include "nodes/geometry/types.h"
 #include "viewer/optional_types.h"
 #include "viewer/viewer.h"
 

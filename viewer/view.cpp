@@ -10,8 +10,8 @@
 #include <vtkWindowToImageFilter.h>
 
 #include "framework/errors.h"
-#include "nodes/domain.h"
-#include "nodes/multires.h"
+#include "nodes/geometry/domain.h"
+#include "nodes/geometry/multires.h"
 #include "viewer/optional_types.h"
 #include "viewer/scene.h"
 #include "viewer/viewer.h"

@@ -18,7 +18,7 @@
 
 #include "framework/registry.h"
 #include "framework/value.h"
-#include "nodes/types.h"
+#include "nodes/geometry/types.h"
 
 namespace patina {
 

@@ -8,9 +8,9 @@
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
 
-#include "nodes/domain.h"
-#include "nodes/multires.h"
-#include "nodes/types.h"
+#include "nodes/geometry/domain.h"
+#include "nodes/geometry/multires.h"
+#include "nodes/geometry/types.h"
 #include "viewer/viewer.h"
 
 namespace patina::viewer {

@@ -1,8 +1,8 @@
-// Fuzz harness: the constraints file reader (nodes/load_constraints.cpp parse_constraints) on
+// Fuzz harness: the constraints file reader (nodes/io/load_constraints.cpp parse_constraints) on
 // a small mesh: a 4 x 4 vertex grid of triangles and a separate triangle (two components).
 #include "framework/errors.h"
-#include "nodes/load_constraints.h"
-#include "nodes/types.h"
+#include "nodes/io/load_constraints.h"
+#include "nodes/geometry/types.h"
 #include "tests/fuzz/fuzz_target.h"
 
 namespace {

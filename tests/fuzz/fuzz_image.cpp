@@ -1,8 +1,8 @@
-// Fuzz harness: image loading through the OpenImageIO plugin (nodes/image_io.cpp load_image:
+// Fuzz harness: image loading through the OpenImageIO plugin (nodes/io/image_io.cpp load_image:
 // the PNG / JPEG header checks, then the decoder). The file is named .jpg when the input
 // starts like a JPEG, else .png (OpenImageIO picks the decoder by content and extension).
 #include "framework/errors.h"
-#include "nodes/image_io.h"
+#include "nodes/io/image_io.h"
 #include "tests/fuzz/fuzz_target.h"
 
 PATINA_FUZZ_TARGET(image) {

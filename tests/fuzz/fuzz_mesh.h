@@ -4,7 +4,7 @@
 #include <string_view>
 
 #include "framework/errors.h"
-#include "nodes/mesh_io.h"
+#include "nodes/io/mesh_io.h"
 #include "tests/fuzz/fuzz_target.h"
 
 namespace patina::fuzz {

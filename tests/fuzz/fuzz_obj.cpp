@@ -1,4 +1,4 @@
-// Fuzz harness: the .obj reader with its material library (nodes/mesh_io.cpp). The input is
+// Fuzz harness: the .obj reader with its material library (nodes/io/mesh_io.cpp). The input is
 // the OBJ text, optionally followed by a line "#@mtl" and the text of `m.mtl` beside it
 // (which the OBJ names with `mtllib m.mtl`, or not).
 #include "tests/fuzz/fuzz_mesh.h"

@@ -1,4 +1,4 @@
-// Fuzz harness: the .ply reader (nodes/mesh_io.cpp read_raw_mesh / load_mesh_file).
+// Fuzz harness: the .ply reader (nodes/io/mesh_io.cpp read_raw_mesh / load_mesh_file).
 #include "tests/fuzz/fuzz_mesh.h"
 
 PATINA_FUZZ_TARGET(ply) {

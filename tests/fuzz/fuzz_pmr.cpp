@@ -1,7 +1,7 @@
-// Fuzz harness: the .pmr hierarchy reader (nodes/multires_types.cpp read_pmr), and what a
+// Fuzz harness: the .pmr hierarchy reader (nodes/multires/surface_io.cpp read_pmr), and what a
 // load-multires node's consumers do first with the surface read: export every level.
 #include "framework/errors.h"
-#include "nodes/multires.h"
+#include "nodes/geometry/multires.h"
 #include "tests/fuzz/fuzz_target.h"
 
 PATINA_FUZZ_TARGET(pmr) {

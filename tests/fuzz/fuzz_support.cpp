@@ -5,13 +5,13 @@
 #include <memory>
 
 #include "framework/registry.h"
-#include "nodes/domain.h"
-#include "nodes/multires.h"
+#include "nodes/geometry/domain.h"
+#include "nodes/geometry/multires.h"
 #include "nodes/register.h"
 #include "tests/fuzz/fuzz_target.h"
 
 namespace patina {
-NodeSpec make_load_multires_spec();  // nodes/multires_types.cpp
+NodeSpec make_load_multires_spec();  // nodes/multires/surface_io.cpp
 }
 
 namespace patina::fuzz {
@@ -27,6 +27,7 @@ const Registry& registry() {
   static const std::unique_ptr<Registry> r = [] {
     auto reg = std::make_unique<Registry>();
     register_types(*reg);
+    register_value_exporters(*reg);
     register_multires_type(*reg);
     register_domain_types(*reg);
     register_io_nodes(*reg);

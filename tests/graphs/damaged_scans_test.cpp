@@ -13,15 +13,15 @@
 #include <set>
 #include <sstream>
 
-#include "nodes/cleanup.h"
-#include "nodes/detect_features.h"
-#include "nodes/extract.h"
-#include "nodes/mesh_io.h"
-#include "nodes/normal_cvt.h"
-#include "nodes/quadrangulate.h"
-#include "nodes/sample_regions.h"
-#include "nodes/smooth_normals.h"
-#include "nodes/spatial_cvt.h"
+#include "nodes/segmentation/cleanup.h"
+#include "nodes/segmentation/detect_features.h"
+#include "nodes/domain/extract.h"
+#include "nodes/io/mesh_io.h"
+#include "nodes/segmentation/normal_cvt.h"
+#include "nodes/domain/quadrangulate.h"
+#include "nodes/segmentation/sample_regions.h"
+#include "nodes/segmentation/smooth_normals.h"
+#include "nodes/segmentation/spatial_cvt.h"
 #include "tests/fixtures/cli.h"
 #include "tests/fixtures/partition_checks.h"
 

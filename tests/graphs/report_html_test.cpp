@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "nodes/image_io.h"
+#include "nodes/io/image_io.h"
 #include "tests/fixtures/cli.h"
 
 using namespace patina::testing;

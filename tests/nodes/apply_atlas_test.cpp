@@ -3,8 +3,8 @@
 #include <cmath>
 #include <filesystem>
 
-#include "nodes/apply_atlas.h"
-#include "nodes/bake.h"
+#include "nodes/paint/apply_atlas.h"
+#include "nodes/paint/bake.h"
 #include "tests/nodes/atlas_testing.h"
 
 using namespace patina;

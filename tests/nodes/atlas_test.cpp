@@ -5,14 +5,14 @@
 #include <filesystem>
 #include <iterator>
 
-#include "nodes/atlas.h"
-#include "nodes/atlas_metrics.h"
+#include "nodes/paint/atlas.h"
+#include "nodes/paint/atlas_metrics.h"
 #include "nodes/register.h"
 #include "framework/cache.h"
 #include "framework/executor.h"
 #include "framework/graph.h"
-#include "nodes/bake.h"
-#include "nodes/chart_flatten.h"
+#include "nodes/paint/bake.h"
+#include "nodes/paint/chart_flatten.h"
 #include "tests/nodes/atlas_testing.h"
 
 using namespace patina;

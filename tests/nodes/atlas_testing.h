@@ -6,9 +6,9 @@
 #include <sstream>
 #include <string>
 
-#include "nodes/atlas.h"
-#include "nodes/chart_flatten.h"
-#include "nodes/image_io.h"
+#include "nodes/paint/atlas.h"
+#include "nodes/paint/chart_flatten.h"
+#include "nodes/io/image_io.h"
 
 namespace patina::testing {
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "nodes/bake.h"
+#include "nodes/paint/bake.h"
 #include "tests/nodes/atlas_testing.h"
 
 using namespace patina;

@@ -4,7 +4,7 @@
 #include <random>
 
 #include "framework/errors.h"
-#include "nodes/chart_pack.h"
+#include "nodes/paint/chart_pack.h"
 
 using namespace patina;
 

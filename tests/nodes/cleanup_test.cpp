@@ -4,10 +4,10 @@
 
 #include <set>
 
-#include "nodes/cleanup.h"
-#include "nodes/normal_cvt.h"
-#include "nodes/sample_regions.h"
-#include "nodes/spatial_cvt.h"
+#include "nodes/segmentation/cleanup.h"
+#include "nodes/segmentation/normal_cvt.h"
+#include "nodes/segmentation/sample_regions.h"
+#include "nodes/segmentation/spatial_cvt.h"
 #include "tests/fixtures/meshes.h"
 #include "tests/fixtures/partition_checks.h"
 

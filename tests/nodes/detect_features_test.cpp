@@ -2,8 +2,8 @@
 
 #include <fstream>
 
-#include "nodes/detect_features.h"
-#include "nodes/load_constraints.h"
+#include "nodes/segmentation/detect_features.h"
+#include "nodes/io/load_constraints.h"
 #include "tests/fixtures/partition_checks.h"
 
 using namespace patina;

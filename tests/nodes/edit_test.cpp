@@ -12,8 +12,8 @@
 #include "framework/executor.h"
 #include "framework/graph.h"
 #include "nodes/register.h"
-#include "nodes/edit.h"
-#include "nodes/resample.h"
+#include "nodes/multires/edit.h"
+#include "nodes/multires/resample.h"
 
 namespace patina {
 namespace {

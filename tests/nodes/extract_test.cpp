@@ -6,12 +6,12 @@
 #include <gtest/gtest.h>
 
 #include "framework/errors.h"
-#include "nodes/cleanup.h"
-#include "nodes/extract.h"
-#include "nodes/normal_cvt.h"
-#include "nodes/quadrangulate.h"
-#include "nodes/sample_regions.h"
-#include "nodes/spatial_cvt.h"
+#include "nodes/segmentation/cleanup.h"
+#include "nodes/domain/extract.h"
+#include "nodes/segmentation/normal_cvt.h"
+#include "nodes/domain/quadrangulate.h"
+#include "nodes/segmentation/sample_regions.h"
+#include "nodes/segmentation/spatial_cvt.h"
 #include "tests/fixtures/domain_checks.h"
 #include "tests/fixtures/domain_fixtures.h"
 #include "tests/fixtures/meshes.h"

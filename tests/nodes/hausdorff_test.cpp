@@ -1,4 +1,4 @@
-#include "nodes/hausdorff.h"
+#include "nodes/metrics/hausdorff.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 

@@ -16,10 +16,10 @@
 #include "framework/executor.h"
 #include "framework/graph.h"
 #include "framework/registry.h"
-#include "nodes/load_mesh.h"
-#include "nodes/mesh_io.h"
+#include "nodes/io/load_mesh.h"
+#include "nodes/io/mesh_io.h"
 #include "nodes/register.h"
-#include "nodes/save_mesh.h"
+#include "nodes/io/save_mesh.h"
 #include "tests/fixtures/meshes.h"
 #include "tests/fixtures/scratch_dir.h"
 

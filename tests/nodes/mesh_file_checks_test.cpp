@@ -11,8 +11,8 @@
 #include <fstream>
 
 #include "framework/errors.h"
-#include "nodes/image_io.h"
-#include "nodes/mesh_io.h"
+#include "nodes/io/image_io.h"
+#include "nodes/io/mesh_io.h"
 #include "tests/fixtures/scratch_dir.h"
 
 namespace patina {

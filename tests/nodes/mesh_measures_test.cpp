@@ -1,4 +1,4 @@
-#include "nodes/mesh_measures.h"
+#include "nodes/metrics/mesh_measures.h"
 
 #include <algorithm>
 #include <cmath>

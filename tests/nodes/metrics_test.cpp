@@ -1,5 +1,5 @@
 #include <algorithm>
-#include "nodes/metrics.h"
+#include "nodes/metrics/metrics.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 
@@ -16,7 +16,8 @@
 #include "framework/errors.h"
 #include "framework/executor.h"
 #include "framework/graph.h"
-#include "nodes/mesh_measures.h"
+#include "nodes/metrics/mesh_measures.h"
+#include "nodes/metrics/shape_number.h"
 #include "nodes/register.h"
 
 using namespace patina;

@@ -12,7 +12,7 @@
 #include <sstream>
 
 #include "framework/errors.h"
-#include "nodes/multires_analysis.h"
+#include "nodes/multires/analysis.h"
 
 namespace patina {
 namespace {

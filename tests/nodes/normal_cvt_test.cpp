@@ -2,8 +2,8 @@
 
 #include <set>
 
-#include "nodes/normal_cvt.h"
-#include "nodes/partition_util.h"
+#include "nodes/segmentation/normal_cvt.h"
+#include "nodes/geometry/partition_util.h"
 #include "tests/fixtures/partition_checks.h"
 
 using namespace patina;

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "framework/errors.h"
-#include "nodes/parameterize.h"
+#include "nodes/multires/parameterize.h"
 
 namespace patina {
 namespace {

@@ -12,19 +12,19 @@
 #include <string>
 #include <vector>
 
-#include "nodes/cleanup.h"
-#include "nodes/detect_features.h"
-#include "nodes/domain.h"
-#include "nodes/extract.h"
-#include "nodes/hausdorff.h"
-#include "nodes/multires_analysis.h"
-#include "nodes/normal_cvt.h"
-#include "nodes/quadrangulate.h"
-#include "nodes/resample.h"
-#include "nodes/sample_regions.h"
-#include "nodes/smooth_normals.h"
-#include "nodes/spatial_cvt.h"
-#include "nodes/types.h"
+#include "nodes/segmentation/cleanup.h"
+#include "nodes/segmentation/detect_features.h"
+#include "nodes/geometry/domain.h"
+#include "nodes/domain/extract.h"
+#include "nodes/metrics/hausdorff.h"
+#include "nodes/multires/analysis.h"
+#include "nodes/segmentation/normal_cvt.h"
+#include "nodes/domain/quadrangulate.h"
+#include "nodes/multires/resample.h"
+#include "nodes/segmentation/sample_regions.h"
+#include "nodes/segmentation/smooth_normals.h"
+#include "nodes/segmentation/spatial_cvt.h"
+#include "nodes/geometry/types.h"
 
 namespace patina::testing {
 
@@ -239,7 +239,7 @@ inline Domain single_region(TriMesh mesh, const std::vector<double>& fractions =
 }
 
 // max over the sample points (vertices, and face centroids when `centroids`, of `from`) of the
-// distance to the surface of `to` (nodes/hausdorff.h's exact closest points)
+// distance to the surface of `to` (nodes/metrics/hausdorff.h's exact closest points)
 inline double one_sided_distance(const TriMesh& from, const TriMesh& to, bool centroids = true) {
   std::vector<Vec3> samples;
   for (auto v : from.mesh.vertices()) samples.push_back(from.mesh.point(v));

@@ -11,9 +11,9 @@
 
 #include <gtest/gtest.h>
 
-#include "nodes/hausdorff.h"
-#include "nodes/mesh_measures.h"
-#include "nodes/resample.h"
+#include "nodes/metrics/hausdorff.h"
+#include "nodes/metrics/mesh_measures.h"
+#include "nodes/multires/resample.h"
 #include "tests/nodes/resample_fixtures.h"
 
 namespace patina {

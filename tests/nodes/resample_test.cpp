@@ -3,17 +3,17 @@
 #include <gtest/gtest.h>
 
 #include "framework/errors.h"
-#include "nodes/cleanup.h"
-#include "nodes/extract.h"
-#include "nodes/hausdorff.h"
-#include "nodes/mesh_measures.h"
-#include "nodes/normal_cvt.h"
-#include "nodes/quadrangulate.h"
-#include "nodes/parameterize.h"
-#include "nodes/resample.h"
-#include "nodes/sample_regions.h"
-#include "nodes/smooth_normals.h"
-#include "nodes/spatial_cvt.h"
+#include "nodes/segmentation/cleanup.h"
+#include "nodes/domain/extract.h"
+#include "nodes/metrics/hausdorff.h"
+#include "nodes/metrics/mesh_measures.h"
+#include "nodes/segmentation/normal_cvt.h"
+#include "nodes/domain/quadrangulate.h"
+#include "nodes/multires/parameterize.h"
+#include "nodes/multires/resample.h"
+#include "nodes/segmentation/sample_regions.h"
+#include "nodes/segmentation/smooth_normals.h"
+#include "nodes/segmentation/spatial_cvt.h"
 
 namespace patina {
 namespace {

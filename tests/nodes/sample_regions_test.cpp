@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "nodes/normal_cvt.h"
-#include "nodes/sample_regions.h"
+#include "nodes/segmentation/normal_cvt.h"
+#include "nodes/segmentation/sample_regions.h"
 #include "tests/fixtures/partition_checks.h"
 
 using namespace patina;

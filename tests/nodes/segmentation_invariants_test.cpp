@@ -5,11 +5,11 @@
 #include <cstdio>
 #include <set>
 
-#include "nodes/cleanup.h"
-#include "nodes/detect_features.h"
-#include "nodes/normal_cvt.h"
-#include "nodes/sample_regions.h"
-#include "nodes/spatial_cvt.h"
+#include "nodes/segmentation/cleanup.h"
+#include "nodes/segmentation/detect_features.h"
+#include "nodes/segmentation/normal_cvt.h"
+#include "nodes/segmentation/sample_regions.h"
+#include "nodes/segmentation/spatial_cvt.h"
 #include "tests/fixtures/partition_checks.h"
 
 using namespace patina;

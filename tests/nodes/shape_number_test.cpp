@@ -6,8 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "nodes/domain.h"
-#include "nodes/quadrangulate.h"
+#include "nodes/geometry/domain.h"
+#include "nodes/domain/quadrangulate.h"
+#include "nodes/metrics/shape_number.h"
 
 using namespace patina;
 

@@ -13,7 +13,7 @@
 #include "framework/executor.h"
 #include "framework/graph.h"
 #include "nodes/register.h"
-#include "nodes/smooth_normals.h"
+#include "nodes/segmentation/smooth_normals.h"
 #include "tests/fixtures/meshes.h"
 
 namespace patina {

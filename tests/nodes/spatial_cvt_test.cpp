@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
-#include "nodes/normal_cvt.h"
-#include "nodes/sample_regions.h"
-#include "nodes/spatial_cvt.h"
+#include "nodes/segmentation/normal_cvt.h"
+#include "nodes/segmentation/sample_regions.h"
+#include "nodes/segmentation/spatial_cvt.h"
 #include "tests/fixtures/partition_checks.h"
 
 using namespace patina;

@@ -1,4 +1,4 @@
-// nodes/types.h: TriMesh helpers, make_trimesh, the cache serialization of every type (exact
+// nodes/geometry/types.h: TriMesh helpers, make_trimesh, the cache serialization of every type (exact
 // round trip) and the exporters.
 #include <gtest/gtest.h>
 #include <gmock/gmock.h>
@@ -9,8 +9,9 @@
 #include <unistd.h>
 
 #include "framework/registry.h"
-#include "nodes/mesh_io.h"
-#include "nodes/types.h"
+#include "nodes/io/mesh_io.h"
+#include "nodes/geometry/types.h"
+#include "nodes/register.h"
 #include "tests/fixtures/meshes.h"
 
 namespace patina {
@@ -22,6 +23,7 @@ Registry& registry() {
   static Registry r = [] {
     Registry x;
     register_types(x);
+    register_value_exporters(x);
     return x;
   }();
   return r;

@@ -9,9 +9,9 @@
 #include <vtkPNGReader.h>
 #include <vtkSmartPointer.h>
 
-#include "nodes/domain.h"
-#include "nodes/multires.h"
-#include "nodes/types.h"
+#include "nodes/geometry/domain.h"
+#include "nodes/geometry/multires.h"
+#include "nodes/geometry/types.h"
 
 namespace patina::test {
 

@@ -1,0 +1,24 @@
+#pragma once
+//! load-mesh: reads a PLY (ASCII/binary), OBJ, OFF or STL file into a TriMesh (DESIGN.md
+//! section 4), keeping vertex colors and UVs, and the texture (OBJ map_Kd, or the `texture`
+//! parameter / input). Validates the mesh — empty, NaN/Inf coordinates, out-of-range indices,
+//! degenerate faces, non-manifold edges and vertices, inconsistent orientation — and throws
+//! InvalidInput naming the file and the first offending element, or repairs what `repair`
+//! can (docs/io.md). Vertex i / face i of a triangle file stay vertex i / face i.
+#include <string>
+
+#include "framework/node.h"
+#include "nodes/geometry/types.h"
+
+namespace patina {
+
+struct LoadMeshParams {
+  bool repair = false;               // drop degenerate faces, re-orient, split non-manifold edges/vertices
+  std::string texture;               // texture image, relative to the mesh's folder; "" = OBJ map_Kd
+  bool remove_unreferenced = false;  // drop vertices no face uses (renumbers vertices)
+};
+
+//! ports: in path: File, texture: File (optional, wins over the parameter); out mesh: TriMesh
+NodeSpec make_load_mesh_spec();
+
+}  // namespace patina

@@ -1,0 +1,38 @@
+#pragma once
+//! edit: a reproducible shape edit of a multiresolution surface (report section 3.2, shape
+//! restoration): control points of one level are displaced (chosen by id, or every point
+//! within a sphere with a smooth falloff) and the finer levels are rebuilt by synthesis with
+//! the stored detail vectors, so the edit is smooth and the scanned detail rides along.
+//! Levels above the edited one are unchanged; the details of the edited level (if l >= 1)
+//! are re-expressed so that the hierarchy stays consistent.
+//! \throw InvalidInput for an unknown vertex id, a level out of range, a bad radius.
+#include <vector>
+
+#include "nodes/geometry/multires.h"
+#include "nodes/geometry/types.h"
+
+namespace patina {
+
+struct EditParams {
+  int level = 0;                      // level whose control points move, [0, L-1]
+  std::vector<int> vertices;          // ids of control points of `level` moved by the full displacement
+  Vec3 displacement{0, 0, 0};         // world units, added to every selected point (times its weight)
+  double normal_offset = 0;           // world units along each selected point's unit normal (times its weight)
+  bool use_sphere = false;            // also select every point within `radius` of `center`
+  Vec3 center{0, 0, 0};               // sphere center (world units)
+  double radius = 0;                  // sphere radius (world units), > 0 when use_sphere
+  int threads = 0;                    // 0 = all cores; does not change results
+};
+
+struct EditResult {
+  MultiresSurface surface;
+  TriMesh before, after;  //!< finest level before and after, as triangle meshes
+};
+
+//! weight of a point at distance r from the sphere center: (1 - (r/R)^2)^3 for r < R, else 0
+//! (smooth at the center, C2 at the rim)
+double edit_falloff(double r, double radius);
+
+EditResult edit_surface(const MultiresSurface& surface, const EditParams& p);
+
+}  // namespace patina

@@ -1,0 +1,45 @@
+#pragma once
+//! Atlas quality (report Fig 5): chart count, L2 and L-infinity texture stretch (Sander,
+//! Snyder, Gortler, Hoppe 2001, "Texture mapping progressive meshes"; normalized so 1 is an
+//! isometry up to the global scale), area distortion, packing efficiency, and the same for a
+//! naive baseline atlas: charts from the 26-direction clustering of the RAW face normals
+//! (no normal smoothing, no constraints, no k-means), flattened and packed the same way.
+//! Node `atlas-metrics` (mesh: TriMesh, atlas: Atlas -> metrics: Metrics).
+#include <nlohmann/json.hpp>
+
+#include "framework/node.h"
+#include "nodes/paint/atlas.h"
+
+namespace patina {
+
+struct AtlasStats {
+  int charts = 0;
+  int relaxed_charts = 0;        //!< charts whose LSCM layout was kept
+  double l2_stretch = 0;         //!< Sander L2, area-weighted, normalized (>= 1, 1 = ideal)
+  double linf_stretch = 0;       //!< Sander L-infinity (max over faces), normalized
+  double area_distortion = 0;    //!< area-weighted mean of max(r, 1/r), r = normalized area ratio
+  double area_distortion_max = 0;
+  double scale_ratio = 0;        //!< layout area through the common scale / surface area (1 = exact)
+  double packing_efficiency = 0; //!< chart texels / image texels
+  double texels_per_unit = 0;
+  int width = 0, height = 0;     //!< image size (the baseline's grows if its charts do not fit)
+};
+
+AtlasStats atlas_stats(const Atlas& atlas);
+nlohmann::json to_json(const AtlasStats& s);
+
+struct AtlasMetricsParams {
+  bool baseline = true;  //!< also build and measure the naive baseline atlas
+  int threads = 0;       //!< 0 = all cores; does not change results
+};
+
+//! {"atlas": stats, "baseline": stats (if asked)}
+nlohmann::json atlas_metrics(const TriMesh& mesh, const Atlas& atlas, const AtlasMetricsParams& p = {});
+
+//! The naive baseline's atlas layout for `mesh`, with the sizes and settings of `like` (the
+//! image doubles until its charts fit).
+Atlas naive_atlas(const MeshArrays& mesh, const Atlas& like);
+
+NodeSpec make_atlas_metrics_spec();
+
+}  // namespace patina

@@ -1,0 +1,20 @@
+#pragma once
+//! detect-features: constraint edges from the geometry (report, section 3: feature curves are
+//! clip boundaries of the segmentation). An interior edge is a feature when the angle between
+//! its two face normals exceeds `angle_deg`; mesh boundary edges are added when
+//! `include_boundary`. `extra` (may be null) is merged in (union, tags of `extra` win).
+//! Curves chain the edges into polylines that break at vertices of degree != 2.
+//! \throw InvalidInput on an empty mesh or when `extra` names edges not in the mesh.
+#include "nodes/geometry/types.h"
+
+namespace patina {
+
+struct DetectFeaturesParams {
+  double angle_deg = 45;         // dihedral threshold (angle between face normals), [0, 180]
+  bool include_boundary = true;  // add the mesh boundary edges (tag Boundary)
+};
+
+Constraints detect_features(const TriMesh& mesh, const Constraints* extra,
+                            const DetectFeaturesParams& p = {});
+
+}  // namespace patina
