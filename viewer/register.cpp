@@ -2,7 +2,8 @@
 #include "nodes/geometry/domain.h"
 #include "nodes/geometry/multires.h"
 #include "nodes/geometry/types.h"
-#include "viewer/optional_types.h"
+#include "nodes/metrics/metrics.h"
+#include "nodes/paint/atlas.h"
 #include "viewer/viewer.h"
 
 namespace patina {
@@ -32,16 +33,12 @@ void register_viewer_exporters(Registry& registry) {
   registry.add_exporter(MultiresSurface::kTypeName, ".vtp",
                         "VTK PolyData: the finest level's quads; cell shape_number; point detail [, color]",
                         plain(MultiresSurface::kTypeName));
-#if PATINA_VIEWER_ERROR_FIELD
   registry.add_exporter(ErrorField::kTypeName, ".vtp",
                         "VTK PolyData: triangles; point error [, error_pct_diag]; field normalizer",
                         plain(ErrorField::kTypeName));
-#endif
-#if PATINA_VIEWER_ATLAS
   registry.add_exporter(Atlas::kTypeName, ".vtp",
                         "VTK PolyData: triangles; cell corner_uv, chart; field chart table",
                         plain(Atlas::kTypeName));
-#endif
 }
 
 }  // namespace patina

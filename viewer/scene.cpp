@@ -29,7 +29,8 @@
 #include <vtkUnsignedCharArray.h>
 
 #include "framework/errors.h"
-#include "viewer/optional_types.h"
+#include "nodes/metrics/metrics.h"
+#include "nodes/paint/atlas.h"
 #include "viewer/palette.h"
 #include "viewer/vtk_data.h"
 
@@ -153,12 +154,8 @@ class Builder {
     else if (type == QuadMesh::kTypeName) quadmesh(value_as<QuadMesh>(v));
     else if (type == MultiresSurface::kTypeName) multires(value_as<MultiresSurface>(v));
     else if (type == Image::kTypeName) image(value_as<Image>(v));
-#if PATINA_VIEWER_ERROR_FIELD
     else if (type == ErrorField::kTypeName) error_field(value_as<ErrorField>(v));
-#endif
-#if PATINA_VIEWER_ATLAS
     else if (type == Atlas::kTypeName) atlas(value_as<Atlas>(v));
-#endif
     else throw InvalidInput("viewer: cannot draw values of type " + type + " ('" + item_.label + "')");
     decorate();
     return scene_;
@@ -482,7 +479,6 @@ class Builder {
     a->GetProperty()->SetColor(1, 1, 1);
   }
 
-#if PATINA_VIEWER_ERROR_FIELD
   void error_field(const ErrorField& e) {
     if (e.error.size() != e.points.size()) {
       throw InvalidInput("viewer: ErrorField '" + item_.label + "' has " + std::to_string(e.error.size()) +
@@ -502,9 +498,7 @@ class Builder {
     double top = o_.error_max > 0 ? o_.error_max : (vmax > 0 ? vmax : 1);
     mapped_colors(scene_.surface, pd, v, false, heat_map(top), rel ? "error % diag" : "error");
   }
-#endif
 
-#if PATINA_VIEWER_ATLAS
   void atlas(const Atlas& a) {
     if (scene_.mode == "texture") {
       auto pd = textured_polydata(a.points, a.faces, a.corner_uvs);
@@ -528,7 +522,6 @@ class Builder {
     for (std::size_t f = 0; f < c.size(); ++f) c[f] = a.face_chart[f] >= 0 ? cc[a.face_chart[f]] : Rgb{128, 128, 128};
     direct_colors(scene_.surface, pd, c, true);
   }
-#endif
 
   std::string type_of_companion() const { return std::string(item_.companion->type_name()); }
 

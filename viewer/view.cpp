@@ -12,7 +12,8 @@
 #include "framework/errors.h"
 #include "nodes/geometry/domain.h"
 #include "nodes/geometry/multires.h"
-#include "viewer/optional_types.h"
+#include "nodes/metrics/metrics.h"
+#include "nodes/paint/atlas.h"
 #include "viewer/scene.h"
 #include "viewer/viewer.h"
 #include "viewer/vtk_data.h"
@@ -27,12 +28,8 @@ bool is_viewable(const ViewItem& item) {
   if (t == FaceField::kTypeName || t == Partition::kTypeName || t == Constraints::kTypeName) {
     return item.mesh != nullptr;
   }
-#if PATINA_VIEWER_ERROR_FIELD
   if (t == ErrorField::kTypeName) return true;
-#endif
-#if PATINA_VIEWER_ATLAS
   if (t == Atlas::kTypeName) return true;
-#endif
   return t == TriMesh::kTypeName || t == Generators::kTypeName || t == PolyMesh::kTypeName ||
          t == QuadMesh::kTypeName || t == MultiresSurface::kTypeName || t == Image::kTypeName;
 }
@@ -74,12 +71,8 @@ std::vector<std::string> color_modes(const ViewItem& item) {
     return modes;
   }
   if (t == Image::kTypeName) return {"image"};
-#if PATINA_VIEWER_ERROR_FIELD
   if (t == ErrorField::kTypeName) return {"error", "shaded"};
-#endif
-#if PATINA_VIEWER_ATLAS
   if (t == Atlas::kTypeName) return {"texture", "charts"};
-#endif
   throw InvalidInput("viewer: cannot draw values of type " + t + " ('" + item.label + "')");
 }
 
@@ -217,7 +210,6 @@ std::string describe_face(const ViewItem& item, const ViewOptions& options, int 
     return s.str();
   }
   s << "face " << face;
-#if PATINA_VIEWER_ERROR_FIELD
   if (t == ErrorField::kTypeName) {
     const auto& e = value_as<ErrorField>(v);
     if (static_cast<std::size_t>(face) < e.triangles.size()) {
@@ -230,8 +222,6 @@ std::string describe_face(const ViewItem& item, const ViewOptions& options, int 
     }
     return s.str();
   }
-#endif
-#if PATINA_VIEWER_ATLAS
   if (t == Atlas::kTypeName) {
     const auto& a = value_as<Atlas>(v);
     if (static_cast<std::size_t>(face) < a.face_chart.size()) {
@@ -250,7 +240,6 @@ std::string describe_face(const ViewItem& item, const ViewOptions& options, int 
     }
     return s.str();
   }
-#endif
   if (t == FaceField::kTypeName) {
     const auto& f = value_as<FaceField>(v);
     if (static_cast<std::size_t>(face) < f.values.size()) s << ", value " << fmt_vec(f.values[face]);

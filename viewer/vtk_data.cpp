@@ -18,7 +18,8 @@
 #include <vtkXMLPolyDataWriter.h>
 
 #include "framework/errors.h"
-#include "viewer/optional_types.h"
+#include "nodes/metrics/metrics.h"
+#include "nodes/paint/atlas.h"
 #include "viewer/palette.h"
 
 namespace patina::viewer {
@@ -507,7 +508,6 @@ vtkSmartPointer<vtkPolyData> multires_export(const MultiresSurface& s, int level
 }
 
 
-#if PATINA_VIEWER_ERROR_FIELD
 vtkSmartPointer<vtkPolyData> error_field_export(const ErrorField& e) {
   auto pd = triangles_polydata(e.points, e.triangles, "ErrorField");
   check_size(e.error.size(), e.points.size(), "ErrorField error");
@@ -520,9 +520,7 @@ vtkSmartPointer<vtkPolyData> error_field_export(const ErrorField& e) {
   pd->GetFieldData()->AddArray(double_array("normalizer", {e.normalizer}));
   return pd;
 }
-#endif
 
-#if PATINA_VIEWER_ATLAS
 vtkSmartPointer<vtkPolyData> atlas_export(const Atlas& a) {
   auto pd = triangles_polydata(a.points, a.faces, "Atlas");
   check_size(a.corner_uvs.size(), 3 * a.faces.size(), "Atlas corner_uvs");
@@ -561,7 +559,6 @@ vtkSmartPointer<vtkPolyData> atlas_export(const Atlas& a) {
   add_int(fd, "image_height", a.image.height);
   return pd;
 }
-#endif
 
 }  // namespace
 
@@ -589,12 +586,8 @@ vtkSmartPointer<vtkPolyData> export_polydata(const ViewItem& item, const VtpOpti
   if (type == PolyMesh::kTypeName) return polymesh_export(value_as<PolyMesh>(v), item.mesh.get());
   if (type == QuadMesh::kTypeName) return quadmesh_export(value_as<QuadMesh>(v));
   if (type == MultiresSurface::kTypeName) return multires_export(value_as<MultiresSurface>(v), options.level);
-#if PATINA_VIEWER_ERROR_FIELD
   if (type == ErrorField::kTypeName) return error_field_export(value_as<ErrorField>(v));
-#endif
-#if PATINA_VIEWER_ATLAS
   if (type == Atlas::kTypeName) return atlas_export(value_as<Atlas>(v));
-#endif
   throw InvalidInput("viewer: no .vtp export for values of type " + type + " ('" + item.label + "')");
 }
 

@@ -12,12 +12,9 @@ void register_metrics_nodes(Registry& registry) {
       [](const Value& v, const std::filesystem::path& path) {
         write_error_field_ply(value_as<ErrorField>(v), path);
       });
-  // The port types belong to other modules (io: TriMesh, domain: QuadMesh/PolyMesh, resample:
-  // MultiresSurface), registered earlier in register_all. While one of them has not landed
-  // the node is left out rather than making every `patina` command fail at start-up.
+  // its port types (TriMesh, QuadMesh, PolyMesh, MultiresSurface) are registered earlier in
+  // register_all; Registry::add_node refuses a node whose port type is missing
   NodeSpec spec = make_metrics_spec();
-  for (const auto& port : spec.inputs)
-    if (!registry.type(port.type)) return;
   registry.add_node(std::move(spec));
 }
 
