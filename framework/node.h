@@ -86,6 +86,10 @@ struct NodeSpec {
   NodeFn run;
   //! writes files (save-mesh): never cached, runs whenever its inputs are available
   bool side_effect = false;
+  //! For parameters declared by a ParamBinding: reads a ParamSet into the node's Params struct
+  //! and writes the struct back as {name: value}. The registry's self-check compares it with
+  //! `params` (every parameter reaches its own member); empty for nodes without a binding.
+  std::function<nlohmann::json(const ParamSet&)> bound_params;
 
   const PortSpec* input(const std::string& name) const;
   const PortSpec* output(const std::string& name) const;

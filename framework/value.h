@@ -7,6 +7,8 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 #include <string_view>
 
 #include <nlohmann/json.hpp>
@@ -22,6 +24,12 @@ class Value {
   virtual std::string_view type_name() const = 0;
 };
 using ValuePtr = std::shared_ptr<const Value>;
+
+//! A node's result as the shared, immutable value the runtime passes on.
+template <class T>
+ValuePtr share_value(T v) {
+  return std::make_shared<const T>(std::move(v));
+}
 
 //! How one value type is cached and exported. `write`/`read` are a versioned binary
 //! round trip (read must reproduce the value exactly); `version` bumps invalidate old entries.

@@ -52,6 +52,45 @@ nlohmann::json partition_json(const Partition& p) {
   return {{"num_regions", p.num_regions}, {"labels", p.labels}, {"regions", regions}};
 }
 
+// Constraint curves as OBJ polylines: one "v" per curve vertex, one "l" per curve.
+void export_constraints_obj(const Constraints& c, const std::filesystem::path& path) {
+  std::ofstream out(path);
+  if (!out) throw IoError(path.string() + ": cannot write the constraints");
+  out << "# patina constraints: " << c.edges.size() << " edges, " << c.curves.size() << " curves\n";
+  out.precision(17);
+  for (const auto& pts : c.curve_points)
+    for (const auto& q : pts) out << "v " << q[0] << ' ' << q[1] << ' ' << q[2] << '\n';
+  std::size_t base = 1;
+  for (const auto& pts : c.curve_points) {
+    out << 'l';
+    for (std::size_t k = 0; k < pts.size(); ++k) out << ' ' << base + k;
+    out << '\n';
+    base += pts.size();
+  }
+}
+
+// Constraint curves as a PLY with vertices and edges (vertex property `mesh_vertex`).
+void export_constraints_ply(const Constraints& c, const std::filesystem::path& path) {
+  std::ofstream out(path);
+  if (!out) throw IoError(path.string() + ": cannot write the constraints");
+  std::size_t nv = 0, ne = 0;
+  for (const auto& pts : c.curve_points) nv += pts.size(), ne += pts.empty() ? 0 : pts.size() - 1;
+  out << "ply\nformat ascii 1.0\nelement vertex " << nv
+      << "\nproperty double x\nproperty double y\nproperty double z\nproperty int mesh_vertex\nelement edge " << ne
+      << "\nproperty int vertex1\nproperty int vertex2\nend_header\n";
+  out.precision(17);
+  for (std::size_t i = 0; i < c.curve_points.size(); ++i)
+    for (std::size_t k = 0; k < c.curve_points[i].size(); ++k) {
+      const auto& q = c.curve_points[i][k];
+      out << q[0] << ' ' << q[1] << ' ' << q[2] << ' ' << (i < c.curves.size() ? c.curves[i][k] : -1) << '\n';
+    }
+  std::size_t base = 0;
+  for (const auto& pts : c.curve_points) {
+    for (std::size_t k = 0; k + 1 < pts.size(); ++k) out << base + k << ' ' << base + k + 1 << '\n';
+    base += pts.size();
+  }
+}
+
 }  // namespace
 
 void register_value_exporters(Registry& registry) {
@@ -130,6 +169,14 @@ void register_value_exporters(Registry& registry) {
                           nlohmann::json edges = nlohmann::json::array();
                           for (auto& e : c.edges) edges.push_back({e.v0, e.v1, tag_name(e.tag)});
                           write_json({{"edges", edges}, {"curves", c.curves}}, p);
+                        });
+  registry.add_exporter(Constraints::kTypeName, ".obj", "feature curves as OBJ polylines (v + l records)",
+                        [](const Value& v, const std::filesystem::path& p) {
+                          export_constraints_obj(value_as<Constraints>(v), p);
+                        });
+  registry.add_exporter(Constraints::kTypeName, ".ply", "feature curves as a PLY of vertices and edges",
+                        [](const Value& v, const std::filesystem::path& p) {
+                          export_constraints_ply(value_as<Constraints>(v), p);
                         });
 }
 

@@ -118,4 +118,17 @@ Constraints load_constraints(const TriMesh& tm, const std::string& path) {
   return parse_constraints(tm, s.str(), path);
 }
 
+NodeSpec make_load_constraints_spec() {
+  NodeSpec s;
+  s.type = "load-constraints";
+  s.doc = "user feature curves from a JSON file (vertex-id polylines or snapped 3D points)";
+  s.inputs = {{"mesh", "TriMesh", "mesh the curves lie on"}, {"file", "File", "JSON curves file (docs/segmentation.md)"}};
+  s.outputs = {{"constraints", "Constraints", "edges tagged User"}};
+  s.run = [](const NodeInputs& i, const ParamSet&, Context&) {
+    const auto& f = i.get<FileValue>("file");
+    return NodeOutputs{{"constraints", share_value(load_constraints(i.get<TriMesh>("mesh"), f.path.string()))}};
+  };
+  return s;
+}
+
 }  // namespace patina

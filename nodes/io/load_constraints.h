@@ -9,6 +9,7 @@
 //! vertex ids out of range, or vertices that no edge path connects.
 #include <string>
 
+#include "framework/node.h"
 #include "nodes/geometry/types.h"
 
 namespace patina {
@@ -16,5 +17,7 @@ namespace patina {
 Constraints load_constraints(const TriMesh& mesh, const std::string& path);
 //! same, from the JSON text (`where` names the source in messages)
 Constraints parse_constraints(const TriMesh& mesh, const std::string& json_text, const std::string& where);
+
+NodeSpec make_load_constraints_spec();
 
 }  // namespace patina

@@ -462,17 +462,7 @@ void validate(const TriMesh& tm, const Partition& part, const CleanupParams& p) 
     if (part.labels[f] < 0 || part.labels[f] >= part.num_regions)
       throw InvalidInput("cleanup: face " + std::to_string(f) + " has label " + std::to_string(part.labels[f]) +
                          " outside [0, " + std::to_string(part.num_regions) + ")");
-  if (!(p.normal_tol_deg > 0) || !(p.plane_tol_rel > 0) || !(p.boundary_c > 0))
-    throw InvalidInput("cleanup: normal_tol_deg, plane_tol_rel and boundary_c must be > 0");
-  if (!(p.plane_tol_edges >= 0) || !(p.convex_tol_edges >= 0))
-    throw InvalidInput("cleanup: plane_tol_edges and convex_tol_edges must be >= 0 (0 = the report's rule)");
-  if (!(p.tooth_deg >= 0 && p.tooth_deg <= 180))
-    throw InvalidInput("cleanup: tooth_deg must be in [0, 180] degrees (0 = off), got " + fmt(p.tooth_deg));
-  if (p.smooth_borders < 0)
-    throw InvalidInput("cleanup: smooth_borders must be >= 0 passes (0 = off), got " + std::to_string(p.smooth_borders));
-  if (!(p.max_quad_area_ratio >= 0) || !std::isfinite(p.max_quad_area_ratio))
-    throw InvalidInput("cleanup: max_quad_area_ratio must be a finite number >= 0 (0 = no size rule), got " +
-                       fmt(p.max_quad_area_ratio));
+  cleanup_params().check(p);
 }
 
 // `reuse` (may be empty): per region, its status and split kind from the previous round when
@@ -943,6 +933,60 @@ Metrics CleanupResult::report() const {
   d["table"] = std::move(table);
   d["failures"] = std::move(fails);
   return m;
+}
+
+const ParamBinding<CleanupParams>& cleanup_params() {
+  using P = CleanupParams;
+  static const auto b =
+      ParamBinding<P>("cleanup")
+          .real("normal_tol_deg", &P::normal_tol_deg, 1e-3, 180, "deg; R1 cone of face normals around h")
+          .real("plane_tol_rel", &P::plane_tol_rel, 1e-6, 1, "R1 plane distance / region bbox diagonal")
+          .real("boundary_c", &P::boundary_c, 1e-6, 1e6, "R3 boundary distance to its polygon / mean edge length")
+          .real("convex_tol_deg", &P::convex_tol_deg, 0, 90, "deg; R3 allowed excess over 180 of an interior angle")
+          .real("plane_tol_edges", &P::plane_tol_edges, 0, 1e6,
+                "R1 plane distance always allowed / mean edge length (scan noise)")
+          .real("convex_tol_edges", &P::convex_tol_edges, 0, 1e6,
+                "R3 reflex corners within this x mean edge of their neighbours' chord are staircase")
+          .boolean("merge_back", &P::merge_back, "merge neighbours (same parent) whose union passes R1-R3")
+          .boolean("merge_across_parents", &P::merge_across_parents,
+                   "merge-back may join regions of different P_N regions")
+          .integer("max_rounds", &P::max_rounds, 0, 1000, "split rounds")
+          .integer("stall_rounds", &P::stall_rounds, 1, 1000, "stop after this many cycling rounds")
+          .integer("min_region_faces", &P::min_region_faces, 1, 1e6, "faces; smaller split pieces rejoin a sibling")
+          .real("max_quad_area_ratio", &P::max_quad_area_ratio, 0, 1e6,
+                "R4: split a region whose area per M_H0 quad exceeds this x the input regions' median (0 = off)")
+          .integer("smooth_borders", &P::smooth_borders, 0, 1000,
+                   "passes moving border teeth (a face with two border edges to one region around its apex) "
+                   "across (0 = off)")
+          .real("tooth_deg", &P::tooth_deg, 0, 180,
+                "after the rounds, teeth whose third edge is bent by at least this many degrees move across, "
+                "unless a region would fail (0 = off)")
+          .integer("threads", &P::threads, 0, 1024, "0 = all cores")
+          .no_effect();
+  return b;
+}
+
+NodeSpec make_cleanup_spec() {
+  NodeSpec s;
+  s.type = "cleanup";
+  s.version = 4;
+  s.doc = "split regions until each is a height field (R1), a disk (R2) with a convex coarse polygon (R3)";
+  s.inputs = {{"mesh", "TriMesh", "input mesh"}, {"partition", "Partition", "P_S"},
+              {"constraints", "Constraints", "clip boundaries", true}};
+  s.outputs = {{"partition", "Partition", "cleaned partition"},
+               {"report", "Metrics", "region table with R1/R2/R3 status; regions still failing, with reasons"}};
+  s.params = cleanup_params().specs();
+  s.bound_params = cleanup_params().echo();
+  s.run = [](const NodeInputs& i, const ParamSet& ps, Context& ctx) {
+    const auto p = cleanup_params().read(ps);
+    CleanupResult r = cleanup(i.get<TriMesh>("mesh"), i.get<Partition>("partition"),
+                              i.get_opt<Constraints>("constraints"), p);
+    for (int k = 0; k < r.partition.num_regions; ++k)
+      if (!r.status[k].ok()) ctx.log("region " + std::to_string(k) + " still fails: " + r.status[k].reason);
+    Metrics report = r.report();
+    return NodeOutputs{{"partition", share_value(std::move(r.partition))}, {"report", share_value(std::move(report))}};
+  };
+  return s;
 }
 
 }  // namespace patina

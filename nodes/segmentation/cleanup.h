@@ -34,26 +34,29 @@
 #include <string>
 #include <vector>
 
+#include "framework/node.h"
+#include "framework/param_binding.h"
 #include "framework/value.h"
 #include "nodes/geometry/types.h"
 
 namespace patina {
 
+//! Defaults of `CleanupParams`; names, bounds and docs are its ParamBinding (the *_params() below).
 struct CleanupParams {
-  double normal_tol_deg = 90;   // R1 face-normal cone half-angle around h, (0, 180]
-  double plane_tol_rel = 0.05;  // R1 plane distance / region bbox diagonal, (0, 1]
-  double boundary_c = 4.0;      // R3 boundary-to-polygon distance / mean edge length, > 0
-  double convex_tol_deg = 20;   // R3 allowed excess of an interior angle over 180 deg, [0, 90]
-  double plane_tol_edges = 0.5; // R1 plane distance always allowed, x mean edge length (scan noise), >= 0
-  double convex_tol_edges = 0.5;// R3 a reflex corner within this x mean edge of its neighbours' chord is ignored, >= 0
-  int max_rounds = 40;          // split rounds, [0, 1000]
-  int stall_rounds = 4;         // stop after this many rounds repeating the last or the one before, [1, 1000]
+  double normal_tol_deg = 90;   // R1 face-normal cone half-angle around h
+  double plane_tol_rel = 0.05;  // R1 plane distance / region bbox diagonal
+  double boundary_c = 4.0;      // R3 boundary-to-polygon distance / mean edge length
+  double convex_tol_deg = 20;   // R3 allowed excess of an interior angle over 180 deg
+  double plane_tol_edges = 0.5; // R1 plane distance always allowed, x mean edge length (scan noise)
+  double convex_tol_edges = 0.5;// R3 a reflex corner within this x mean edge of its neighbours' chord is ignored
+  int max_rounds = 40;          // split rounds
+  int stall_rounds = 4;         // stop after this many rounds repeating the last or the one before
   bool merge_back = true;       // after the splits, merge neighbours whose union passes (docs/segmentation.md)
   bool merge_across_parents = false;  // merge-back may also join regions of different parents (P_N regions)
-  int min_region_faces = 4;     // pieces of a split below this many faces join a sibling, [1, 1e6]
+  int min_region_faces = 4;     // pieces of a split below this many faces join a sibling
   double max_quad_area_ratio = 4;  // R4 area per M_H0 quad / its median over the input regions, 0 = off
   int smooth_borders = 0;       // passes moving "teeth" (a face with two border edges to one region) across, 0 = off
-  double tooth_deg = 10;        // after the rounds, teeth whose third edge is bent by >= this move across (0 = off), [0, 180]
+  double tooth_deg = 10;        // after the rounds, teeth whose third edge is bent by >= this move across (0 = off)
   int threads = 0;              // 0 = all cores; does not change results
 };
 
@@ -84,5 +87,10 @@ CleanupResult cleanup(const TriMesh& mesh, const Partition& partition, const Con
 //! Checks every region of `partition` (as cleanup does, without splitting).
 std::vector<RegionStatus> check_regions(const TriMesh& mesh, const Partition& partition,
                                         const Constraints* constraints, const CleanupParams& p = {});
+
+//! The parameters of `cleanup`: names, bounds, docs (the one declaration besides the
+//! struct's defaults), read from a ParamSet and checked for structs handed in directly.
+const ParamBinding<CleanupParams>& cleanup_params();
+NodeSpec make_cleanup_spec();
 
 }  // namespace patina

@@ -6,6 +6,7 @@
 #include <tuple>
 
 #include "framework/errors.h"
+#include "framework/node.h"
 #include "nodes/geometry/constraints.h"
 
 namespace patina {
@@ -13,8 +14,7 @@ namespace patina {
 Constraints detect_features(const TriMesh& tm, const Constraints* extra, const DetectFeaturesParams& p) {
   const OMesh& m = tm.mesh;
   if (m.n_faces() == 0) throw InvalidInput("detect-features: the mesh has no faces");
-  if (!(p.angle_deg >= 0 && p.angle_deg <= 180))
-    throw InvalidInput("detect-features: angle_deg must be in [0, 180], got " + std::to_string(p.angle_deg));
+  detect_features_params().check(p);
   Constraints c;
   if (extra) {
     for (const auto& e : extra->edges) {
@@ -39,6 +39,29 @@ Constraints detect_features(const TriMesh& tm, const Constraints* extra, const D
   }
   finalize_constraints(c, m);
   return c;
+}
+
+const ParamBinding<DetectFeaturesParams>& detect_features_params() {
+  using P = DetectFeaturesParams;
+  static const auto b = ParamBinding<P>("detect-features")
+      .real("angle_deg", &P::angle_deg, 0, 180, "deg; an edge is a feature when its face normals differ by more")
+      .boolean("include_boundary", &P::include_boundary, "add the mesh boundary edges");
+  return b;
+}
+
+NodeSpec make_detect_features_spec() {
+  NodeSpec s;
+  s.type = "detect-features";
+  s.doc = "feature edges by dihedral angle plus mesh boundaries, merged with optional extra curves";
+  s.inputs = {{"mesh", "TriMesh", "input mesh"}, {"extra", "Constraints", "curves to add (load-constraints)", true}};
+  s.outputs = {{"constraints", "Constraints", "tagged constraint edges and their curves"}};
+  s.params = detect_features_params().specs();
+  s.bound_params = detect_features_params().echo();
+  s.run = [](const NodeInputs& i, const ParamSet& ps, Context&) {
+    const auto p = detect_features_params().read(ps);
+    return NodeOutputs{{"constraints", share_value(detect_features(i.get<TriMesh>("mesh"), i.get_opt<Constraints>("extra"), p))}};
+  };
+  return s;
 }
 
 }  // namespace patina

@@ -31,7 +31,7 @@ Partition normal_cvt(const TriMesh& tm, const FaceField& normals, const Constrai
                        " values for " + std::to_string(nf) +
                        " faces; connect smooth-normals of the same mesh");
   }
-  if (p.max_iterations < 1) throw InvalidInput(where + ": max_iterations must be >= 1, got " + std::to_string(p.max_iterations));
+  normal_cvt_params().check(p);
   tbb::task_arena arena(p.threads > 0 ? p.threads : tbb::task_arena::automatic);
   Partition out;
   arena.execute([&] {
@@ -54,6 +54,33 @@ Partition normal_cvt(const TriMesh& tm, const FaceField& normals, const Constrai
     out = make_partition(adj, geo, labels, min_faces);
   });
   return out;
+}
+
+const ParamBinding<NormalCvtParams>& normal_cvt_params() {
+  using P = NormalCvtParams;
+  static const auto b = ParamBinding<P>("normal-cvt")
+      .integer("max_iterations", &P::max_iterations, 1, 10000, "sweeps over all faces")
+      .integer("min_region_faces", &P::min_region_faces, 1, 1e9, "faces; smaller components are merged")
+      .real("min_region_fraction", &P::min_region_fraction, 0, 0.5, "of all faces; smaller components are merged")
+      .integer("threads", &P::threads, 0, 1024, "0 = all cores").no_effect();
+  return b;
+}
+
+NodeSpec make_normal_cvt_spec() {
+  NodeSpec s;
+  s.type = "normal-cvt";
+  s.doc = "normal partition P_N: online k-means of smoothed normals from 26 cube directions (Algorithm 1)";
+  s.inputs = {{"mesh", "TriMesh", "input mesh"}, {"normals", "FaceField", "smoothed unit face normals"},
+              {"constraints", "Constraints", "clip boundaries", true}};
+  s.outputs = {{"partition", "Partition", "P_N with its region table"}};
+  s.params = normal_cvt_params().specs();
+  s.bound_params = normal_cvt_params().echo();
+  s.run = [](const NodeInputs& i, const ParamSet& ps, Context&) {
+    const auto p = normal_cvt_params().read(ps);
+    return NodeOutputs{{"partition", share_value(normal_cvt(i.get<TriMesh>("mesh"), i.get<FaceField>("normals"),
+                                                             i.get_opt<Constraints>("constraints"), p))}};
+  };
+  return s;
 }
 
 }  // namespace patina

@@ -85,9 +85,7 @@ Generators sample_regions(const TriMesh& tm, const Partition& part, const Constr
                          std::to_string(part.num_regions) + ")");
     }
   }
-  if (!(p.sample_fraction > 0) || !(p.max_fraction > 0)) {
-    throw InvalidInput(where + ": sample_fraction and max_fraction must be > 0");
-  }
+  sample_regions_params().check(p);
   const int nr = part.num_regions;
   std::vector<std::vector<Generators::Seed>> per_region(nr);
   std::vector<std::vector<double>> dseq(nr);
@@ -195,6 +193,33 @@ Generators sample_regions(const TriMesh& tm, const Partition& part, const Constr
     info->kept = std::move(kept);
   }
   return out;
+}
+
+const ParamBinding<SampleRegionsParams>& sample_regions_params() {
+  using P = SampleRegionsParams;
+  static const auto b = ParamBinding<P>("sample-regions")
+      .integer("seed", &P::seed, std::nullopt, std::nullopt, "random seed")
+      .real("sample_fraction", &P::sample_fraction, 1e-6, 4, "candidate samples per region face (F_R/2)")
+      .real("max_fraction", &P::max_fraction, 1e-6, 1, "farthest-first samples per region face (F_R/4)")
+      .integer("threads", &P::threads, 0, 1024, "0 = all cores").no_effect();
+  return b;
+}
+
+NodeSpec make_sample_regions_spec() {
+  NodeSpec s;
+  s.type = "sample-regions";
+  s.doc = "spatial-CVT generators per region: farthest-first samples cut at the largest jump (Algorithm 2)";
+  s.inputs = {{"mesh", "TriMesh", "input mesh"}, {"partition", "Partition", "P_N"},
+              {"constraints", "Constraints", "distances do not cross these edges", true}};
+  s.outputs = {{"generators", "Generators", "N_0 seeds per region"}};
+  s.params = sample_regions_params().specs();
+  s.bound_params = sample_regions_params().echo();
+  s.run = [](const NodeInputs& i, const ParamSet& ps, Context&) {
+    const auto p = sample_regions_params().read(ps);
+    return NodeOutputs{{"generators", share_value(sample_regions(i.get<TriMesh>("mesh"), i.get<Partition>("partition"),
+                                                                  i.get_opt<Constraints>("constraints"), p))}};
+  };
+  return s;
 }
 
 }  // namespace patina

@@ -10,14 +10,17 @@
 //! \throw InvalidInput when the partition does not fit the mesh.
 #include <cstdint>
 
+#include "framework/node.h"
+#include "framework/param_binding.h"
 #include "nodes/geometry/types.h"
 
 namespace patina {
 
+//! Defaults of `SampleRegionsParams`; names, bounds and docs are its ParamBinding (the *_params() below).
 struct SampleRegionsParams {
   std::int64_t seed = 1;         // random seed, any integer
-  double sample_fraction = 0.5;  // candidate samples per region face (report: F_R/2), (0, 4]
-  double max_fraction = 0.25;    // farthest-first samples per region face (report: F_R/4), (0, 1]
+  double sample_fraction = 0.5;  // candidate samples per region face (report: F_R/2)
+  double max_fraction = 0.25;    // farthest-first samples per region face (report: F_R/4)
   int threads = 0;               // 0 = all cores; does not change results
 };
 
@@ -30,5 +33,10 @@ struct SampleRegionsInfo {
 Generators sample_regions(const TriMesh& mesh, const Partition& partition,
                           const Constraints* constraints, const SampleRegionsParams& p = {},
                           SampleRegionsInfo* info = nullptr);
+
+//! The parameters of `sample-regions`: names, bounds, docs (the one declaration besides the
+//! struct's defaults), read from a ParamSet and checked for structs handed in directly.
+const ParamBinding<SampleRegionsParams>& sample_regions_params();
+NodeSpec make_sample_regions_spec();
 
 }  // namespace patina

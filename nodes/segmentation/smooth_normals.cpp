@@ -51,8 +51,7 @@ FaceField smooth(const TriMesh& mesh, int iterations, Context* ctx) {
 }
 
 FaceField run_smooth(const TriMesh& mesh, const SmoothNormalsParams& p, Context* ctx) {
-  if (p.iterations < 0)
-    throw InvalidInput("smooth-normals: iterations must be >= 0, got " + std::to_string(p.iterations));
+  smooth_normals_params().check(p);
   if (mesh.num_faces() == 0) throw InvalidInput("smooth-normals: mesh '" + mesh.source_name + "' has no faces");
   if (p.threads > 0) {
     tbb::task_arena arena(p.threads);
@@ -65,20 +64,25 @@ FaceField run_smooth(const TriMesh& mesh, const SmoothNormalsParams& p, Context*
 
 FaceField smooth_normals(const TriMesh& mesh, const SmoothNormalsParams& p) { return run_smooth(mesh, p, nullptr); }
 
+const ParamBinding<SmoothNormalsParams>& smooth_normals_params() {
+  using P = SmoothNormalsParams;
+  static const auto b = ParamBinding<P>("smooth-normals")
+      .integer("iterations", &P::iterations, 0, 1000, "smoothing passes; 0 = face normals")
+      .integer("threads", &P::threads, 0, 1024, "worker threads, 0 = all cores").no_effect();
+  return b;
+}
+
 NodeSpec make_smooth_normals_spec() {
-  const SmoothNormalsParams d;
   NodeSpec s;
   s.type = "smooth-normals";
   s.version = 1;
   s.doc = "Laplacian smoothing of the face-normal field over edge-adjacent faces";
   s.inputs = {{"mesh", "TriMesh", "input mesh"}};
   s.outputs = {{"normals", "FaceField", "#F smoothed unit normals"}};
-  s.params = {ParamSpec::integer("iterations", d.iterations, 0, 1000, "smoothing passes; 0 = face normals"),
-              ParamSpec::integer("threads", d.threads, 0, 1024, "worker threads, 0 = all cores").no_effect()};
+  s.params = smooth_normals_params().specs();
+  s.bound_params = smooth_normals_params().echo();
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
-    SmoothNormalsParams p;
-    p.iterations = int(ps.get_int("iterations"));
-    p.threads = int(ps.get_int("threads"));
+    const auto p = smooth_normals_params().read(ps);
     return {{"normals", std::make_shared<FaceField>(run_smooth(in.get<TriMesh>("mesh"), p, &ctx))}};
   };
   return s;

@@ -5,12 +5,14 @@
 //! depend on the thread count); degenerate faces (zero normal) only receive. 0 passes = the
 //! unit face normals. \pre a TriMesh with face normals (every TriMesh on a port has them).
 #include "framework/node.h"
+#include "framework/param_binding.h"
 #include "nodes/geometry/types.h"
 
 namespace patina {
 
+//! Defaults of `SmoothNormalsParams`; names, bounds and docs are its ParamBinding (the *_params() below).
 struct SmoothNormalsParams {
-  int iterations = 10;  // passes, [0, 1000]; raise for noisy scans
+  int iterations = 10;  // passes; raise for noisy scans
   int threads = 0;      // 0 = all cores; does not change results
 };
 
@@ -18,6 +20,7 @@ struct SmoothNormalsParams {
 FaceField smooth_normals(const TriMesh& mesh, const SmoothNormalsParams& p = {});
 
 //! ports: in mesh: TriMesh; out normals: FaceField
+const ParamBinding<SmoothNormalsParams>& smooth_normals_params();
 NodeSpec make_smooth_normals_spec();
 
 }  // namespace patina

@@ -36,7 +36,7 @@ Partition spatial_cvt(const TriMesh& tm, const Generators& gens, const Partition
                          " regions; connect the partition the generators were sampled from");
     }
   }
-  if (p.max_iterations < 1) throw InvalidInput(where + ": max_iterations must be >= 1, got " + std::to_string(p.max_iterations));
+  spatial_cvt_params().check(p);
   tbb::task_arena arena(p.threads > 0 ? p.threads : tbb::task_arena::automatic);
   Partition out;
   arena.execute([&] {
@@ -61,6 +61,33 @@ Partition spatial_cvt(const TriMesh& tm, const Generators& gens, const Partition
     out = make_partition(adj, geo, labels, p.min_region_faces, pn.labels);
   });
   return out;
+}
+
+const ParamBinding<SpatialCvtParams>& spatial_cvt_params() {
+  using P = SpatialCvtParams;
+  static const auto b = ParamBinding<P>("spatial-cvt")
+      .integer("max_iterations", &P::max_iterations, 1, 10000, "sweeps over all faces")
+      .integer("min_region_faces", &P::min_region_faces, 1, 1e9, "faces; smaller components are merged")
+      .integer("threads", &P::threads, 0, 1024, "0 = all cores").no_effect();
+  return b;
+}
+
+NodeSpec make_spatial_cvt_spec() {
+  NodeSpec s;
+  s.type = "spatial-cvt";
+  s.doc = "refined partition P_S: online k-means of barycenters within each P_N region (Algorithm 1)";
+  s.inputs = {{"mesh", "TriMesh", "input mesh"}, {"generators", "Generators", "from sample-regions"},
+              {"partition", "Partition", "P_N"}, {"constraints", "Constraints", "clip boundaries", true}};
+  s.outputs = {{"partition", "Partition", "P_S (parents: P_N regions)"}};
+  s.params = spatial_cvt_params().specs();
+  s.bound_params = spatial_cvt_params().echo();
+  s.run = [](const NodeInputs& i, const ParamSet& ps, Context&) {
+    const auto p = spatial_cvt_params().read(ps);
+    return NodeOutputs{{"partition", share_value(spatial_cvt(i.get<TriMesh>("mesh"), i.get<Generators>("generators"),
+                                                              i.get<Partition>("partition"),
+                                                              i.get_opt<Constraints>("constraints"), p))}};
+  };
+  return s;
 }
 
 }  // namespace patina

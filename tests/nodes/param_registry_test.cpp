@@ -1,0 +1,175 @@
+// Every parameter of every registered node, walked from the registry: the catalogue, the
+// parsing of YAML values and --set strings, the range checks and the cache key agree with the
+// node's ParamSpec, and — for nodes whose parameters come from a ParamBinding — every
+// parameter reaches its own member of the node's Params struct and back.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+
+#include "framework/hash.h"
+#include "framework/params.h"
+#include "framework/registry.h"
+#include "nodes/register.h"
+
+namespace patina {
+namespace {
+
+using nlohmann::json;
+
+const Registry& registry() {
+  static const Registry r = [] {
+    Registry x;
+    register_all(x);
+    return x;
+  }();
+  return r;
+}
+
+std::map<std::string, json> defaults_of(const NodeSpec& spec) {
+  std::map<std::string, json> m;
+  for (auto& p : spec.params) m[p.name] = p.default_value;
+  return m;
+}
+
+Hash128 key_of(const NodeSpec& spec, const std::map<std::string, json>& values) {
+  Hasher h;
+  ParamSet(values).hash_into(h, spec.params);
+  return h.digest();
+}
+
+// A valid value different from the default, or null when the kind has none to offer.
+json other_value(const ParamSpec& p) {
+  const auto& d = p.default_value;
+  switch (p.kind) {
+    case ParamKind::Bool: return !d.get<bool>();
+    case ParamKind::Choice:
+      for (auto& c : p.choices)
+        if (c != d.get<std::string>()) return c;
+      return nullptr;
+    case ParamKind::Int: {
+      const long long v = d.get<long long>();
+      if (!p.max || v + 1 <= *p.max) return v + 1;
+      if (!p.min || v - 1 >= *p.min) return v - 1;
+      return nullptr;
+    }
+    case ParamKind::Real: {
+      const double v = d.get<double>();
+      const double hi = p.max ? *p.max : v + 1, lo = p.min ? *p.min : v - 1;
+      const double x = hi > v ? v + 0.5 * (hi - v) : lo < v ? v - 0.5 * (v - lo) : v;
+      return x != v ? json(x) : json(nullptr);
+    }
+    case ParamKind::String: return d.get<std::string>() + "x";
+    case ParamKind::Json: return nullptr;  // validated by the node itself
+  }
+  return nullptr;
+}
+
+// Values the range must refuse.
+std::vector<json> bad_values(const ParamSpec& p) {
+  std::vector<json> out;
+  if (p.kind == ParamKind::Int || p.kind == ParamKind::Real) {
+    const double step = p.kind == ParamKind::Int ? 1 : std::max(1e-9, 1e-6 * (p.max && p.min ? *p.max - *p.min : 1));
+    if (p.min) out.push_back(p.kind == ParamKind::Int ? json((long long)(*p.min) - 1) : json(*p.min - step));
+    if (p.max) out.push_back(p.kind == ParamKind::Int ? json((long long)(*p.max) + 1) : json(*p.max + step));
+    out.push_back("seven");
+  }
+  if (p.kind == ParamKind::Choice) out.push_back("no-such-choice");
+  if (p.kind == ParamKind::Bool) out.push_back(3);
+  return out;
+}
+
+TEST(ParamRegistry, CatalogueListsEveryParameterAsDeclared) {
+  const json cat = registry().catalogue_json();
+  ASSERT_TRUE(cat.contains("nodes"));
+  std::size_t nodes = 0, params = 0;
+  for (const auto& n : cat["nodes"]) {
+    const NodeSpec* spec = registry().node(n["type"].get<std::string>());
+    ASSERT_NE(spec, nullptr) << n["type"];
+    ++nodes;
+    ASSERT_EQ(n["params"].size(), spec->params.size()) << spec->type;
+    for (std::size_t k = 0; k < spec->params.size(); ++k) {
+      const auto& p = spec->params[k];
+      const auto& c = n["params"][k];
+      SCOPED_TRACE(spec->type + "." + p.name);
+      EXPECT_EQ(c["name"], p.name);
+      EXPECT_EQ(c["default"], p.default_value);
+      EXPECT_EQ(c["kind"], to_string(p.kind));
+      EXPECT_EQ(c.contains("min"), p.min.has_value());
+      EXPECT_EQ(c.contains("max"), p.max.has_value());
+      if (p.min) EXPECT_EQ(c["min"].get<double>(), *p.min);
+      if (p.max) EXPECT_EQ(c["max"].get<double>(), *p.max);
+      ++params;
+    }
+  }
+  EXPECT_EQ(nodes, registry().node_types().size());
+  EXPECT_GT(params, 100u);
+}
+
+TEST(ParamRegistry, YamlSetStringsRangesAndCacheKeysAgree) {
+  for (const auto& type : registry().node_types()) {
+    const NodeSpec& spec = *registry().node(type);
+    const auto defaults = defaults_of(spec);
+    const Hash128 base = key_of(spec, defaults);
+    for (const auto& p : spec.params) {
+      SCOPED_TRACE(type + "." + p.name);
+      EXPECT_EQ(p.validate(p.default_value), p.default_value) << "the default is not canonical";
+      const json v = other_value(p);
+      if (v.is_null()) continue;
+      // a YAML scalar as written in a graph, and the same value as a --set string
+      const YAML::Node y = YAML::Load(v.is_string() ? v.get<std::string>() : v.dump());
+      const json from_yaml = p.kind == ParamKind::Bool   ? json(y.as<bool>())
+                             : p.kind == ParamKind::Int  ? json(y.as<long long>())
+                             : p.kind == ParamKind::Real ? json(y.as<double>())
+                                                         : json(y.as<std::string>());
+      EXPECT_EQ(p.validate(from_yaml), v);
+      EXPECT_EQ(p.parse_text(v.is_string() ? v.get<std::string>() : v.dump()), v);
+      for (const auto& bad : bad_values(p)) EXPECT_THROW(p.validate(bad), std::invalid_argument) << bad.dump();
+      auto changed = defaults;
+      changed[p.name] = v;
+      if (p.affects_result)
+        EXPECT_NE(key_of(spec, changed), base) << "changing it does not change the cache key";
+      else
+        EXPECT_EQ(key_of(spec, changed), base) << "declared no_effect but changes the cache key";
+    }
+  }
+}
+
+// Nodes whose parameters are still written by hand (ParamSpec list + copy lines in the node's
+// run). The test below fails when one of them gains a binding (remove it here) or a node with
+// parameters is added without one.
+const std::set<std::string> kWithoutBinding = {
+    "apply-atlas", "atlas", "atlas-metrics", "edit", "extract", "load-mesh", "metrics", "quadrangulate",
+    "resample", "save-mesh"};
+
+TEST(ParamRegistry, EveryParameterReachesItsOwnMember) {
+  std::set<std::string> unbound;
+  int bound = 0;
+  for (const auto& type : registry().node_types()) {
+    const NodeSpec& spec = *registry().node(type);
+    if (!spec.bound_params) {
+      if (!spec.params.empty()) unbound.insert(type);
+      continue;
+    }
+    ++bound;
+    const auto defaults = defaults_of(spec);
+    EXPECT_EQ(spec.bound_params(ParamSet(defaults)), json(defaults)) << type << ": the struct's defaults differ";
+    for (const auto& p : spec.params) {
+      SCOPED_TRACE(type + "." + p.name);
+      const json v = other_value(p);
+      if (v.is_null()) continue;
+      auto changed = defaults;
+      changed[p.name] = v;
+      // one member per name: a second name bound to the same member would overwrite it
+      EXPECT_EQ(spec.bound_params(ParamSet(changed)), json(changed));
+    }
+  }
+  EXPECT_GE(bound, 7);
+  EXPECT_EQ(unbound, kWithoutBinding);
+}
+
+}  // namespace
+}  // namespace patina
