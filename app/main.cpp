@@ -330,19 +330,29 @@ int main(int argc, char** argv) {
           todo_graph.outputs.push_back(o);
           manifest[o.file] = stamp;
         }
-        // A hit whose value was not loaded: load what the outputs need (without a cache, the
-        // first run kept them).
+        // Outputs written before from the same keys are copied from the cache's export
+        // entries; the values of the others are loaded at the first of them (without a cache,
+        // this run kept them).
         auto eo2 = eo;
         eo2.targets = output_nodes(todo_graph.outputs);
         eo2.progress = false;
         eo2.summary = false;
+        std::optional<RunReport> vals;
+        auto load_values = [&]() -> const RunReport& {
+          if (!vals) {
+            vals = ex.run(g, eo2);
+            for (const auto& n : vals->nodes)
+              if (n.status == NodeStatus::Failed)
+                throw GraphError("node '" + n.id + "' (" + n.type + ") failed while loading the outputs: " + n.error);
+          }
+          return *vals;
+        };
         if (!todo_graph.outputs.empty()) {
-          RunReport vals = run_o.no_cache ? std::move(rep) : ex.run(g, eo2);
-          for (const auto& n : vals.nodes)
-            if (n.status == NodeStatus::Failed)
-              throw GraphError("node '" + n.id + "' (" + n.type + ") failed while loading the outputs: " + n.error);
           fs::remove(manifest_file);  // stale while files are rewritten
-          write_outputs(out, todo_graph, vals, registry);
+          if (run_o.no_cache)
+            write_outputs(out, todo_graph, rep, registry);
+          else
+            write_outputs(out, todo_graph, rep, registry, &c, load_values);
           write_manifest(manifest_file, manifest);
         }
       }

@@ -42,6 +42,26 @@ Registry::Registry() {
         m->data = json::parse(r.str());
         return m;
       }});
+  add_type(ValueType{
+      ExportedFiles::kTypeName, 1, "the files written for one declared output (the export cache)",
+      [](const Value& v, BinaryWriter& w) {
+        const auto& f = value_as<ExportedFiles>(v).files;
+        w.u64(f.size());
+        for (const auto& [path, bytes] : f) {
+          w.str(path);
+          w.str(bytes);
+        }
+      },
+      [](BinaryReader& r) -> ValuePtr {
+        auto e = std::make_shared<ExportedFiles>();
+        const auto n = r.count(16, "ExportedFiles files");
+        e->files.resize(n);
+        for (auto& [path, bytes] : e->files) {
+          path = r.str();
+          bytes = r.str();
+        }
+        return e;
+      }});
   add_exporter("Metrics", ".json", "the table as JSON", [](const Value& v, const std::filesystem::path& p) {
     std::ofstream out(p);
     out << value_as<Metrics>(v).data.dump(2) << "\n";

@@ -12,9 +12,12 @@
 #include <fstream>
 #include <iomanip>
 #include <iterator>
+#include <optional>
 #include <sstream>
 
+#include "framework/cache.h"
 #include "framework/errors.h"
+#include "framework/hash.h"
 
 namespace patina {
 
@@ -339,7 +342,46 @@ std::string space_hint(const fs::path& dir) {
 }
 }  // namespace
 
-void write_outputs(const fs::path& dir, const Graph& graph, const RunReport& run, const Registry& registry) {
+Hash128 export_key(const Hash128& node_key, const std::string& port, const std::string& file) {
+  // the program version stands for the exporters' code: files written by another version are
+  // written again
+  Hasher h;
+  h.str("patina-export").str(kPatinaVersion).hash(node_key).str(port).str(file);
+  return h.digest();
+}
+
+namespace {
+
+// The regular files under `root`, relative to it, sorted.
+std::vector<fs::path> files_under(const fs::path& root) {
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec))
+    if (it->is_regular_file()) files.push_back(fs::relative(it->path(), root));
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+std::string read_bytes(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in && !in.eof()) throw IoError(file.string() + ": cannot read back the exported file");
+  return bytes;
+}
+
+void write_bytes(const fs::path& file, const std::string& bytes) {
+  std::error_code ec;
+  fs::create_directories(file.parent_path(), ec);
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), std::streamsize(bytes.size()));
+  out.close();
+  if (!out) throw IoError(file.string() + ": write failed");
+}
+
+}  // namespace
+
+void write_outputs(const fs::path& dir, const Graph& graph, const RunReport& keys, const Registry& registry,
+                   const Cache* cache, const std::function<const RunReport&()>& values) {
   // Every file is written into a staging folder of this process, then renamed into place: a
   // run killed or out of disk space leaves each output either as it was or complete, never
   // half-written (exporters may write several files: an OBJ's material and texture, levels).
@@ -354,28 +396,63 @@ void write_outputs(const fs::path& dir, const Graph& graph, const RunReport& run
   };
   fs::create_directories(staging, ec);
   if (ec) fail(staging.filename(), ec.message());
-  for (const auto& o : graph.outputs) {
-    auto it = run.values.find(o.source.node);
-    if (it == run.values.end() || !it->second.count(o.source.port)) {
+  const bool cached = cache && cache->enabled();
+  std::optional<CacheLease> lease;
+  if (cached) lease.emplace(*cache);
+  const RunReport* vals = values ? nullptr : &keys;
+  for (std::size_t k = 0; k < graph.outputs.size(); ++k) {
+    const auto& o = graph.outputs[k];
+    const NodeRun* producer = keys.node(o.source.node);
+    const Hash128 ek = producer ? export_key(producer->key, o.source.port, o.file) : Hash128{};
+    if (cached && producer) {
+      lease->hold(ek);
+      std::string warning;
+      if (auto hit = cache->load(ek, registry, &warning)) {
+        try {
+          for (const auto& [path, bytes] : value_as<ExportedFiles>(*hit->at("files")).files)
+            write_bytes(staging / path, bytes);
+        } catch (const IoError& e) {
+          fail(o.file, e.what());
+        }
+        continue;
+      }
+      if (!warning.empty()) std::fprintf(stderr, "warning: %s\n", warning.c_str());
+    }
+    if (!vals) vals = &values();
+    auto it = vals->values.find(o.source.node);
+    if (it == vals->values.end() || !it->second.count(o.source.port)) {
       fs::remove_all(staging, ec);
       throw GraphError("output '" + o.file + "': node '" + o.source.node + "' produced no value");
     }
-    NodeInputs ctx = producer_inputs(graph, run, o.source.node);
+    NodeInputs ctx = producer_inputs(graph, *vals, o.source.node);
+    // each output into its own folder first: which files it wrote is what the cache keeps
+    const fs::path own = staging / (".output-" + std::to_string(k));
+    auto exported = std::make_shared<ExportedFiles>();
     try {
-      export_value_with_context(*it->second.at(o.source.port), ctx, staging / o.file, registry);
+      export_value_with_context(*it->second.at(o.source.port), ctx, own / o.file, registry);
+      for (const auto& rel : files_under(own)) {
+        if (cached) exported->files.emplace_back(rel.string(), read_bytes(own / rel));
+        fs::create_directories((staging / rel).parent_path(), ec);
+        fs::rename(own / rel, staging / rel, ec);
+        if (ec) throw IoError(rel.string() + ": " + ec.message());
+      }
+      fs::remove_all(own, ec);
     } catch (const IoError& e) {
       fail(o.file, e.what());
     }
+    if (cached && producer) {
+      try {
+        cache->store(ek, "export", o.file, {{"files", exported}}, registry);
+      } catch (const IoError& e) {
+        std::fprintf(stderr, "warning: %s (the output is written; the next run exports it again)\n", e.what());
+      }
+    }
   }
-  std::vector<fs::path> files;
-  for (fs::recursive_directory_iterator it(staging, ec), end; !ec && it != end; it.increment(ec))
-    if (it->is_regular_file()) files.push_back(it->path());
-  std::sort(files.begin(), files.end());
-  for (const auto& f : files) {
-    const fs::path target = dir / fs::relative(f, staging);
+  for (const auto& rel : files_under(staging)) {
+    const fs::path target = dir / rel;
     fs::create_directories(target.parent_path(), ec);
-    fs::rename(f, target, ec);
-    if (ec) fail(fs::relative(f, staging), ec.message());
+    fs::rename(staging / rel, target, ec);
+    if (ec) fail(rel, ec.message());
   }
   fs::remove_all(staging, ec);
 }

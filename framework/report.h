@@ -4,6 +4,7 @@
 //! self-contained report.html (no network; histograms as inline SVG; renders embedded
 //! when present in DIR/renders/).
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -11,6 +12,8 @@
 #include "framework/executor.h"
 
 namespace patina {
+
+class Cache;
 
 extern const char* const kPatinaVersion;
 
@@ -20,9 +23,17 @@ void write_reports(const std::filesystem::path& dir, const Graph& graph, const R
 std::string report_markdown(const nlohmann::json& report);
 std::string report_html(const nlohmann::json& report, const std::filesystem::path& dir);
 
-//! Writes every declared output of the graph into dir through the registry's exporters.
-void write_outputs(const std::filesystem::path& dir, const Graph& graph, const RunReport& run,
-                   const Registry& registry);
+//! Writes every declared output of the graph into dir, staged and renamed into place (an
+//! output is either as it was or complete). `keys` gives each node's cache key. With an
+//! enabled `cache`, an output written before from the same key, port and file name is copied
+//! from its ExportedFiles entry; the others are exported from their values — `values()` is
+//! called at the first of them and returns a run that holds them (empty: `keys` holds them) —
+//! and stored as entries for the next run. A store that fails is a warning on stderr.
+void write_outputs(const std::filesystem::path& dir, const Graph& graph, const RunReport& keys,
+                   const Registry& registry, const Cache* cache = nullptr,
+                   const std::function<const RunReport&()>& values = {});
+//! The cache key of the files written for one declared output.
+Hash128 export_key(const Hash128& node_key, const std::string& port, const std::string& file);
 //! Writes one value to a file, format by extension. \throw IoError naming the choices
 void export_value(const Value& value, const std::filesystem::path& file, const Registry& registry);
 //! Same, for values that need their producer's inputs (see ContextExporter).

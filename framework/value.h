@@ -82,4 +82,12 @@ struct Metrics : TypedValue<Metrics> {
   nlohmann::json data = nlohmann::json::object();
 };
 
+//! The files an exporter wrote for one declared output (paths relative to the output folder,
+//! with their bytes), kept in the cache so that a warm run copies them instead of decoding the
+//! value and encoding the files again (docs/framework.md, "Outputs").
+struct ExportedFiles : TypedValue<ExportedFiles> {
+  static constexpr const char* kTypeName = "ExportedFiles";
+  std::vector<std::pair<std::string, std::string>> files;  //!< (relative path, bytes), sorted by path
+};
+
 }  // namespace patina
