@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-# C as well as CXX: VTK 9.1's config needs MPI::MPI_C (BUILD-NOTES.md).
+# C as well as CXX: VTK 9.1's config needs MPI::MPI_C (docs/build-notes.md, "VTK 9.1").
 project(patina VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -43,7 +43,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(embree 3 REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
-# OpenImageIO's CMake config references files Debian does not ship (BUILD-NOTES.md).
+# OpenImageIO's CMake config references files Debian does not ship (docs/build-notes.md).
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 # OpenSubdiv's CMake config references a static library Debian does not ship.
 find_library(OSD_CPU osdCPU REQUIRED)
@@ -69,7 +69,7 @@ target_link_libraries(patina_framework
 target_compile_definitions(patina_framework PRIVATE PATINA_VERSION="${PROJECT_VERSION}")
 
 # --- geometry: the value types and partition helpers every stage shares -------------------
-# (nodes/geometry/ includes nothing from the stages above it; tests/layering_test.sh checks)
+# (nodes/geometry/ includes nothing from the stages above it; tests/framework/layering_test.cpp checks)
 file(GLOB PATINA_GEOMETRY_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/nodes/geometry/*.cpp)
 add_library(patina_geometry STATIC ${PATINA_GEOMETRY_SOURCES})
 target_compile_options(patina_geometry PRIVATE ${PATINA_WARNINGS})

@@ -306,7 +306,7 @@ int main(int argc, char** argv) {
         eo2.summary = false;
         RunReport all = ex.run(g, eo2);
         auto files = render_run(g, all, out / "renders");
-        write_reports(out, g, rep);  // the HTML now embeds the renders
+        write_reports(out, g, rep);  // the HTML embeds the renders
         std::fprintf(stderr, "rendered %zu intermediates into %s\n", files.size(), (out / "renders").string().c_str());
       }
       if (!failed && !g.outputs.empty()) {

@@ -1,5 +1,5 @@
 // Patina's segmentation vs CGAL's Variational Shape Approximation (L21 metric, hierarchical
-// seeding) to the same number of regions, timed in the same run (issue 3).
+// seeding) to the same number of regions, timed in the same run.
 // Built only when CGAL is found (CMakeLists.txt). Not named *_bench.cpp: that glob links
 // Google Benchmark and not CGAL.
 //   ./build/cgal_vsa_compare [loop_steps=0]     # 0: bunny_closed, 2: ~1M faces

@@ -1,6 +1,6 @@
 // What an even, feature-aligned remeshing whose vertices lie on the scan reaches in Hausdorff
-// distance, as a floor to read resample's figures against (issue 5, docs/resample.md
-// "A floor for the Hausdorff targets"). CGAL's isotropic remeshing (Botsch-Kobbelt: splits,
+// distance, as a floor to read resample's figures against (docs/resample.md,
+// "Accuracy"; bench/RESULTS.md, "A floor for resample"). CGAL's isotropic remeshing (Botsch-Kobbelt: splits,
 // collapses, flips, tangential relaxation, projection onto the input) with the input's sharp
 // edges above ANGLE degrees constrained, then Patina's Metro-style Hausdorff distance (10^6
 // samples per direction, the metrics node's measure) against the input.

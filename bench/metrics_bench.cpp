@@ -1,7 +1,7 @@
 // Hausdorff distance, 10^6 samples per direction, between bunny_closed (60K triangles) and a
 // ~1M-triangle surface: bunny_closed split 1-to-4 twice (edge midpoints) with a small random
-// displacement of every new vertex (0.05 % of the bbox diagonal), standing in for the
-// resample node's L = 4 surface until that exists.
+// displacement of every new vertex (0.05 % of the bbox diagonal), about the size of the
+// resample node's L = 4 surface.
 #include <OpenMesh/Core/IO/MeshIO.hh>
 
 #include <map>

@@ -1,4 +1,4 @@
-// resample / analysis / edit timings on the closed bunny (issue 5: resample at L = 4 under
+// resample / analysis / edit timings on the closed bunny (target: resample at L = 4 under
 // 3 s on 2 cores) and on a ~1M-face input (the bunny after two Loop subdivision steps,
 // OpenMesh LoopT, 955K faces: under 60 s and 4 GiB). The segmentation and base-domain stages
 // run once, outside the timings, with graphs/shape.yaml's cleanup tolerances.

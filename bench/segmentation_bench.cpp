@@ -1,4 +1,4 @@
-// Segmentation timings (issue 3): each node on the closed bunny (60K faces) and on a
+// Segmentation timings: each node on the closed bunny (60K faces) and on a
 // ~1M-face mesh made by two Loop subdivision steps of it (OpenMesh LoopT), 2 cores.
 //   ./build/segmentation_bench                       # all
 //   ./build/segmentation_bench --benchmark_filter=Million   # peak RSS of the 1M run alone
@@ -122,7 +122,7 @@ MILLION(SegmentationAll);
 
 namespace {
 
-// the five acceptance meshes of issue 3 through the whole segmentation, then cleanup with each
+// the five acceptance meshes through the whole segmentation, then cleanup with each
 // parameter variant of docs/segmentation.md; regions / failing (cleanup's own count), rounds,
 // merges, cleanup wall time
 int cleanup_variants() {

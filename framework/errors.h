@@ -1,5 +1,5 @@
 #pragma once
-//! The small set of exception types Patina throws (STYLE.md, "Errors").
+//! The small set of exception types Patina throws (docs/style.md, "Errors").
 //! A message says where, what, the bad value and the likely fix.
 #include <stdexcept>
 #include <string>

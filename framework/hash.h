@@ -1,5 +1,5 @@
 #pragma once
-//! XXH3-128 content hashes for cache keys and file inputs (DESIGN.md section 3).
+//! XXH3-128 content hashes for cache keys and file inputs (docs/architecture.md, "The runtime").
 #include <cstdint>
 #include <string>
 #include <string_view>

@@ -1,5 +1,5 @@
 #pragma once
-//! Node specifications: a pure function of typed inputs and parameters (DESIGN.md section 3).
+//! Node specifications: a pure function of typed inputs and parameters (docs/architecture.md, "Nodes, specs and the registry").
 #include <atomic>
 #include <cstdint>
 #include <filesystem>

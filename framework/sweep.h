@@ -1,5 +1,5 @@
 #pragma once
-//! Sweeps (DESIGN.md section 3): the grid of a graph's `sweep:` section (parameter lists ×
+//! Sweeps (docs/architecture.md, "The runtime"): the grid of a graph's `sweep:` section (parameter lists ×
 //! input-file lists) runs variant by variant against one cache, so upstream work is shared;
 //! one table (CSV, JSON, Markdown) has a row per variant: the varied values, then every
 //! scalar metric of every Metrics output.

@@ -1,5 +1,5 @@
 #pragma once
-//! Immutable values carried on ports, and the registry of their types (DESIGN.md section 3).
+//! Immutable values carried on ports, and the registry of their types (docs/architecture.md, "Value types").
 //! The framework owns the mechanism (hash, serialize, export hooks); geometric types live
 //! in nodes/ and register themselves through `Registry::add_type`.
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-//! The explicit list of everything nodes/ registers (STYLE.md: no static registrars).
+//! The explicit list of everything nodes/ registers (docs/style.md: no static registrars).
 #include "framework/registry.h"
 
 namespace patina {

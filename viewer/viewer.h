@@ -1,6 +1,6 @@
 #pragma once
-//! The VTK viewer, offscreen renderer and .vtp exporter of any intermediate (issue 8, DESIGN.md
-//! section 5). This header has no VTK in it: the `patina` CLI includes it and links
+//! The VTK viewer, offscreen renderer and .vtp exporter of any intermediate (docs/viewer.md,
+//! docs/architecture.md, "Viewer"). This header has no VTK in it: the `patina` CLI includes it and links
 //! `patina_viewer`; VTK stays private to viewer/*.cpp.
 //!
 //! A `ViewItem` is one value to look at plus the context it needs: values without geometry of

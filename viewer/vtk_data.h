@@ -31,7 +31,7 @@ vtkSmartPointer<vtkPolyData> triangles_polydata(const std::vector<Vec3>& points,
                                                 const std::string& what);
 //! the level the options select (-1 = finest), InvalidInput when out of range or empty
 const MultiresSurface::Level& select_level(const MultiresSurface& s, int level, int* index = nullptr);
-//! shape number of every quad (DESIGN.md section 4)
+//! shape number of every quad (docs/architecture.md, "The method")
 std::vector<double> shape_numbers(const std::vector<Vec3>& points,
                                   const std::vector<std::array<int, 4>>& quads);
 //! shape number of one quad: mean of the corner condition numbers, / 2 (square = 1)

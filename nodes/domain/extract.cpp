@@ -548,7 +548,7 @@ NodeSpec make_extract_spec() {
   const ExtractParams d;
   NodeSpec s;
   s.type = "extract";
-  s.version = 2;  // 2: max_edge_ratio
+  s.version = 2;  // CHANGELOG.md
   s.doc = "coarse polygon mesh M_B of a partition: corners where >= 3 regions meet, chains, one face per region";
   s.inputs = {{"mesh", "TriMesh", "the input surface"},
               {"partition", "Partition", "P_S: connected disk regions (cleanup's output)"},

@@ -493,7 +493,7 @@ NodeSpec make_quadrangulate_spec() {
   const QuadrangulateParams d;
   NodeSpec s;
   s.type = "quadrangulate";
-  s.version = 3;  // 2: fan split of many-sided faces; 3: rings in deep faces
+  s.version = 3;  // CHANGELOG.md
   s.doc = "split of M_B into quads (greedy by lowest shape number, or a fan around a centre vertex for many-sided faces "
           "where that makes shorter edges), then one Catmull-Clark step -> all-quad M_H0";
   s.inputs = {{"coarse", "PolyMesh", "M_B from extract"}};

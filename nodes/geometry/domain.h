@@ -63,7 +63,7 @@ struct QuadMesh : TypedValue<QuadMesh> {
   std::vector<Vec3> points;                 //!< #V
   std::vector<std::array<int, 4>> faces;    //!< #F, counter-clockwise seen from outside
   std::vector<int> face_coarse;             //!< #F coarse face of M_B
-  std::vector<double> shape_numbers;        //!< #F, 1 = square (DESIGN.md section 4)
+  std::vector<double> shape_numbers;        //!< #F, 1 = square (docs/architecture.md, "The method")
   std::vector<int> valences;                //!< #V number of incident edges
   //! #V 1 on the open boundary: a regular vertex has valence 4 inside, 3 (two quads) there
   std::vector<std::uint8_t> on_boundary;

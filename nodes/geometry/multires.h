@@ -1,8 +1,8 @@
 #pragma once
 //! The multiresolution Catmull-Clark surface of the shape path (report section 3.4):
 //! control meshes M_H0 .. M_H(L-1), each the Catmull-Clark refinement of the one above
-//! plus detail vectors stored in local frames. The resample issue owns everything beyond
-//! the fields below; other modules (metrics, viewer) read only these.
+//! plus detail vectors stored in local frames. The resample stage (nodes/multires/) owns everything
+//! beyond the fields below; other modules (metrics, viewer) read only these.
 #include <array>
 #include <string>
 #include <vector>

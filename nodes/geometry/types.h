@@ -1,5 +1,5 @@
 #pragma once
-//! The geometric value types carried on ports (DESIGN.md section 3). All are immutable once
+//! The geometric value types carried on ports (docs/architecture.md, "Value types"). All are immutable once
 //! on a port (`shared_ptr<const T>`); a node that changes one makes a new one.
 //! Each registers its cache serialization in nodes/geometry/types.cpp and its exporters next to it.
 #include <array>

@@ -1,6 +1,6 @@
 #pragma once
-//! load-mesh: reads a PLY (ASCII/binary), OBJ, OFF or STL file into a TriMesh (DESIGN.md
-//! section 4), keeping vertex colors and UVs, and the texture (OBJ map_Kd, or the `texture`
+//! load-mesh: reads a PLY (ASCII/binary), OBJ, OFF or STL file into a TriMesh (docs/architecture.md,
+//! "Node catalogue"), keeping vertex colors and UVs, and the texture (OBJ map_Kd, or the `texture`
 //! parameter / input). Validates the mesh — empty, NaN/Inf coordinates, out-of-range indices,
 //! degenerate faces, non-manifold edges and vertices, inconsistent orientation — and throws
 //! InvalidInput naming the file and the first offending element, or repairs what `repair`

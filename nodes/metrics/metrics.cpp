@@ -365,7 +365,7 @@ NodeSpec make_metrics_spec() {
   const MetricsParams d;
   NodeSpec s;
   s.type = "metrics";
-  s.version = 5;  // 2: two-sided error field; 3: at least half the samples on edges and faces; 4: non-convex quads split through their reflex corner; 5: certified bounds
+  s.version = 5;  // CHANGELOG.md
   s.doc = "Hausdorff distance (certified bounds and Metro-style samples), volume ratio, face counts, M_H0 shape/valence "
           "histograms of an output surface against the input mesh";
   s.inputs = {

@@ -13,8 +13,8 @@ void register_metrics_nodes(Registry& registry) {
         write_error_field_ply(value_as<ErrorField>(v), path);
       });
   // The port types belong to other modules (io: TriMesh, domain: QuadMesh/PolyMesh, resample:
-  // MultiresSurface), registered earlier in register_all. While one of them has not landed
-  // the node is left out rather than making every `patina` command fail at start-up.
+  // MultiresSurface), registered earlier in register_all. When one of them is missing the
+  // node is left out rather than making every `patina` command fail at start-up.
   NodeSpec spec = make_metrics_spec();
   for (const auto& port : spec.inputs)
     if (!registry.type(port.type)) return;

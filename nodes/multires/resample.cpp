@@ -1312,7 +1312,7 @@ NodeSpec make_resample_spec() {
   const ResampleParams d;
   NodeSpec s;
   s.type = "resample";
-  s.version = 13;  // 3: valence-2 split, dividing edges, stretch; 4: untangle 20; 5: CG tolerance 1e-8; 6: angle polygons, non-convex quad split; 7: snap_creases 10; 8: no snapping in folded quads; 9: arc-length midpoints, snapping guarded by surface distance; 10: Tutte layout of fan faces; 11: finest diagonals nearer the input, CG tolerance 1e-6; 12: chain vertices snapped; 13: their quads keep their chart orientation
+  s.version = 13;  // CHANGELOG.md
   s.doc = "Catmull-Clark multiresolution surface over M_H0: regions parameterized over their coarse polygons, "
           "finest level placed on the input, analysis into levels + detail vectors";
   s.inputs = {{"mesh", "TriMesh", "the input surface (its vertex colors and texture coordinates are carried to every level)"},

@@ -22,7 +22,7 @@ namespace patina {
 namespace {
 
 static_assert(std::is_trivially_copyable_v<Vec3>);
-constexpr std::uint32_t kFormat = 3;  // 2: + level_uvs; 3: + finest_split (versions 1 and 2 still read)
+constexpr std::uint32_t kFormat = 3;  // formats 1 to 3 are read (CHANGELOG.md)
 constexpr char kPmrMagic[8] = {'P', 'A', 'T', 'I', 'N', 'A', 'M', 'R'};
 
 void write_surface(const MultiresSurface& s, BinaryWriter& w) {

@@ -1,4 +1,4 @@
-// Node specs of the segmentation module (issue 3). The specs live here rather than next to
+// Node specs of the segmentation module. The specs live here rather than next to
 // each kernel so that tests can link the kernels without the framework runtime.
 #include <cstdio>
 #include <fstream>
@@ -131,7 +131,7 @@ NodeSpec cleanup_spec() {
   const CleanupParams d;
   NodeSpec s;
   s.type = "cleanup";
-  s.version = 4;  // 2: enclosed two-corner regions judged on extract's polygon; 3: R4, convex_tol_edges 0.5; 4: tooth_deg 10
+  s.version = 4;  // CHANGELOG.md
   s.doc = "split regions until each is a height field (R1), a disk (R2) with a convex coarse polygon (R3)";
   s.inputs = {in("mesh", "TriMesh", "input mesh"), in("partition", "Partition", "P_S"),
               in("constraints", "Constraints", "clip boundaries", true)};

@@ -160,7 +160,7 @@ TEST(Cli, PatinaStartsWithoutVtkOrOpenImageIo) {
   EXPECT_EQ(libs.find("libOpenImageIO"), std::string::npos) << libs;
 }
 
-// The export form: `patina export GRAPH --node RESAMPLE_ID FILE.obj` writes the finest
+// The export form of the shape path: `patina export GRAPH --node RESAMPLE_ID FILE.obj` writes the finest
 // level (and every level beside it). A node with several outputs given without .PORT means its
 // first output that can write the file's extension; with none, the error lists the ports.
 TEST(Cli, ExportWithANodeIdWritesTheOutputThatTakesTheExtension) {

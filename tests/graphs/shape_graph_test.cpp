@@ -1,4 +1,4 @@
-// Issue 5: graphs/shape.yaml, as shipped, runs from load-mesh to the multiresolution surface
+// graphs/shape.yaml, as shipped, runs from load-mesh to the multiresolution surface
 // on every mesh in data/ (found by listing the folder, so a mesh added there is covered), and
 // each run reports a sane surface: all regions pass the cleanup rules, the finest level has
 // 64 quads per M_H0 quad, closed meshes keep their volume to 0.2 %, the Hausdorff distance is

@@ -312,7 +312,7 @@ struct AtlasGraph : ::testing::Test {
   void SetUp() override {
     std::filesystem::create_directories(dir);
     register_all(reg);
-    // a stand-in for normal-cvt until the segmentation module lands
+    // a stand-in for normal-cvt, so that the atlas tests do not depend on the segmentation nodes
     NodeSpec part;
     part.type = "test-partition";
     part.inputs = {{"mesh", "TriMesh", ""}};

@@ -78,7 +78,7 @@ inline std::vector<Vec3> smoothed_normals(const MeshArrays& m, int iterations) {
   return n;
 }
 
-// A stand-in for P_N until normal-cvt lands: 26-direction labels of the smoothed normals,
+// A stand-in for P_N (independent of normal-cvt): 26-direction labels of the smoothed normals,
 // split into components that do not cross `cuts` (constraint edges as clip boundaries).
 inline Partition standin_partition(const TriMesh& mesh, const std::vector<std::array<int, 2>>& cuts = {}) {
   MeshArrays m = MeshArrays::from(mesh);

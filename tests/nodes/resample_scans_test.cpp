@@ -1,9 +1,9 @@
-// Issue 5 on real scans through the whole shape path: fandisk with detected features, and the
-// open bust. For fandisk:
+// The accuracy targets on real scans through the whole shape path: fandisk with detected
+// features, and the open bust. For fandisk:
 // "Sharp edges stay sharp": the feature curves that separate regions become infinitely sharp
 // creases of the hierarchy, every finest crease edge runs along input feature edges, and the
 // finest creases cover those feature curves. The symmetric Hausdorff distance (10^6 samples per
-// direction, as graphs/table1.yaml measures it) meets the issue's 0.05 % of the bbox diagonal.
+// direction, as graphs/table1.yaml measures it) meets the target 0.05 % of the bbox diagonal.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -92,20 +92,20 @@ TEST(ResampleScans, FandiskSharpEdgesStaySharp) {
 
   const auto hd = finest_hausdorff(a, r.surface);
   std::printf("fandisk (20 deg features) L=4: %zu coarse faces, %zu M_H0 quads, %zu sharp M_H0 edges, "
-              "Hausdorff max %.4f %% of the bbox diagonal (issue target 0.05 %%), mean %.5f %%\n",
+              "Hausdorff max %.4f %% of the bbox diagonal (target 0.05 %%), mean %.5f %%\n",
               coarse.faces.size(), quads.faces.size(), quads.creases.size(), 100 * hd.max / hd.diag_a,
               100 * hd.mean / hd.diag_a);
-  // measured 0.028 % (session 7; 0.048 % in session 4, 0.085 % before); the default 45 deg
-  // features leave a 42 deg crease to the finest level (0.075 %).
-  EXPECT_LT(hd.max / hd.diag_a, 0.0005) << "issue 5: fandisk with detected features, Hausdorff at most 0.05 %";
+  // measured 0.028 % (docs/table1.md); with the default 45 deg features a 42 deg crease is left
+  // to the crease and chain snapping (0.048 %).
+  EXPECT_LT(hd.max / hd.diag_a, 0.0005) << "fandisk with detected features, Hausdorff at most 0.05 %";
 }
 
 // The open bust through the shape path as graphs/shape.yaml runs it (45 deg features, L = 4):
 // its open boundary stays the finest level's boundary (every finest boundary vertex on an input
 // boundary edge, the boundary as long as the input's within its chords), and the symmetric
 // Hausdorff distance (10^6 samples per direction, the finest level's own triangles) meets the
-// issue's 0.05 % of the bbox diagonal.
-TEST(ResampleScans, OpenBustKeepsItsBoundaryWithinTheIssueBound) {
+// target 0.05 % of the bbox diagonal.
+TEST(ResampleScans, OpenBustKeepsItsBoundaryWithinTheTargetBound) {
   const auto& d = testing::shape_domain("demosthenes_lowres.obj", 45);
   const TriMesh& mesh = d.mesh;
   ResampleParams p;
@@ -137,11 +137,11 @@ TEST(ResampleScans, OpenBustKeepsItsBoundaryWithinTheIssueBound) {
 
   const auto hd = finest_hausdorff(a, r.surface);
   std::printf("open bust L=4: %zu coarse faces, %zu M_H0 quads, %d finest boundary edges, Hausdorff max %.4f %% of the "
-              "bbox diagonal (issue target 0.05 %%), mean %.5f %%\n",
+              "bbox diagonal (target 0.05 %%), mean %.5f %%\n",
               d.coarse.faces.size(), d.quads.faces.size(), nb, 100 * hd.max / hd.diag_a, 100 * hd.mean / hd.diag_a);
-  // measured 0.038 % (session 7: rings in deep coarse faces, finest diagonals nearer the input,
-  // chain vertices; 0.076 % before)
-  EXPECT_LT(hd.max / hd.diag_a, 0.0005) << "issue 5: the open bust, Hausdorff at most 0.05 %";
+  // measured 0.038 % (docs/table1.md; without the rings in deep coarse faces, the finest
+  // diagonals nearer the input and the chain vertices 0.076 %)
+  EXPECT_LT(hd.max / hd.diag_a, 0.0005) << "the open bust, Hausdorff at most 0.05 %";
 }
 
 }  // namespace

@@ -183,7 +183,7 @@ TEST(Resample, OpenBustKeepsItsBoundary) {
 // A curved open disk as one 16-sided region whose corners crowd one end of the boundary (12
 // short sides, 4 long ones): the regular 16-gon gives each side 1/16 of the chart, so the
 // short sides' end is stretched over most of the chart and the finest quads elsewhere grow;
-// spacing the chart corners by arc length removes most of that (issue 5, bunny Hausdorff max).
+// spacing the chart corners by arc length removes most of that (docs/resample.md, "Parameterization").
 namespace {
 // A curved open disk (the square grid squeezed onto the unit disk, z = 0.3 r^2 plus ripples).
 TriMesh wavy_disk() {

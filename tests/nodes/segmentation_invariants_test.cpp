@@ -1,4 +1,4 @@
-// Issue 3 acceptance on the real meshes: the whole segmentation (smoothed normals -> [features]
+// Segmentation invariants on the real meshes: the whole segmentation (smoothed normals -> [features]
 // -> P_N -> samples -> P_S -> cleanup) with test-side checks at every stage.
 #include <gtest/gtest.h>
 
@@ -63,7 +63,7 @@ TEST_P(Segmentation, InvariantsHold) {
               "(test-side R1 %zu R2 %zu R3 %zu)\n",
               cs.file, m.num_faces(), features.edges.size(), pn.num_regions, g.seeds.size(), ps.num_regions,
               q.num_regions, r.rounds, r.failing, f1.size(), f2.size(), f3.size());
-  // issue 3: after cleanup every region passes R1, R2 and R3, by cleanup's account and by the
+  // after cleanup every region passes R1, R2 and R3, by cleanup's account and by the
   // test-side checkers
   EXPECT_EQ(r.failing, 0) << cs.file << ": " << r.report().data["failures"].dump();
   EXPECT_TRUE(f1.empty()) << cs.file << ": " << f1.size() << " R1 failures, first: " << f1.front();
