@@ -969,7 +969,7 @@ const ParamBinding<CleanupParams>& cleanup_params() {
 NodeSpec make_cleanup_spec() {
   NodeSpec s;
   s.type = "cleanup";
-  s.version = 4;
+  s.version = 4;  // CHANGELOG.md
   s.doc = "split regions until each is a height field (R1), a disk (R2) with a convex coarse polygon (R3)";
   s.inputs = {{"mesh", "TriMesh", "input mesh"}, {"partition", "Partition", "P_S"},
               {"constraints", "Constraints", "clip boundaries", true}};
