@@ -10,6 +10,7 @@
 #include <set>
 
 #include "app/cli.h"
+#include "app/collection.h"
 #include "framework/allocator.h"
 #include "framework/errors.h"
 #include "framework/report.h"
@@ -231,7 +232,8 @@ int main(int argc, char** argv) {
   int grace_s = 60;
   for (auto* c : {cache->add_subcommand("ls", "list entries"), cache->add_subcommand("size", "total size"),
                   cache->add_subcommand("clear", "remove every entry"),
-                  cache->add_subcommand("gc", "remove stale temporaries and least recently used entries")}) {
+                  cache->add_subcommand("gc", "remove stale temporaries and least recently used entries"),
+                  cache->add_subcommand("verify", "check every entry's checksum; damaged entries are removed (exit 1)")}) {
     c->add_option("--cache-dir", cache_dir, "cache folder (default: ./.patina-cache)");
     if (c->get_name() == "gc") {
       c->add_option("--max-size", max_size, "keep at most this much (e.g. 500M, 2G)");
@@ -241,6 +243,7 @@ int main(int argc, char** argv) {
   }
 
   add_viewer_commands(app, registry);
+  add_collection_commands(app, registry);
 
   try {
     app.parse(argc, argv);  // view and render run as callbacks in here
@@ -395,6 +398,25 @@ int main(int argc, char** argv) {
       } else if (name == "clear") {
         c.clear();
         std::printf("cleared %s\n", c.dir().string().c_str());
+      } else if (name == "verify") {
+        std::size_t ok = 0, bad = 0;
+        for (const auto& e : c.list()) {
+          std::string why;
+          if (e.node_type.rfind("(damaged", 0) == 0) {  // list() could not read its header
+            std::error_code ec;
+            fs::remove(e.file, ec);
+            why = e.node_type;
+          } else if (c.verify(e.key, &why)) {
+            ++ok;
+            continue;
+          }
+          if (!why.empty()) {  // no reason: removed meanwhile (a concurrent gc), not damaged
+            ++bad;
+            std::fprintf(stderr, "damaged: %s (%s)\n", e.file.string().c_str(), why.c_str());
+          }
+        }
+        std::printf("%zu entries verified, %zu damaged (removed) in %s\n", ok, bad, c.dir().string().c_str());
+        return bad ? 1 : 0;
       } else if (name == "gc") {
         double mult = 1;
         std::string num = max_size;

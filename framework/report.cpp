@@ -122,6 +122,8 @@ void flatten(const json& v, const std::string& prefix, std::vector<std::pair<std
   rows.emplace_back(prefix, fmt_num(v));
 }
 
+}  // namespace
+
 std::string html_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
@@ -135,6 +137,8 @@ std::string html_escape(const std::string& s) {
   }
   return o;
 }
+
+namespace {
 
 std::string svg_histogram(const std::string& title, const json& h) {
   const auto& bins = h["bins"];
@@ -263,7 +267,7 @@ std::string report_html(const json& r, const fs::path& dir) {
 
 // Written under a name of this process's own, then renamed: a reader (or a second process
 // writing the same folder) sees the old file or the new one, never a part.
-static void write_text_atomic(const fs::path& p, const std::string& text) {
+void write_text_atomic(const fs::path& p, const std::string& text) {
   fs::path tmp = p;
   tmp += ".tmp." + std::to_string(::getpid());
   {

@@ -20,6 +20,12 @@ void write_reports(const std::filesystem::path& dir, const Graph& graph, const R
 std::string report_markdown(const nlohmann::json& report);
 std::string report_html(const nlohmann::json& report, const std::filesystem::path& dir);
 
+//! `&`, `<`, `>` and `"` as HTML entities.
+std::string html_escape(const std::string& s);
+//! Writes a file under a temporary name of this process, then renames it into place: readers
+//! see the old file or the new one, never a part. \throw IoError naming the file
+void write_text_atomic(const std::filesystem::path& file, const std::string& text);
+
 //! Writes every declared output of the graph into dir through the registry's exporters.
 void write_outputs(const std::filesystem::path& dir, const Graph& graph, const RunReport& run,
                    const Registry& registry);
