@@ -41,6 +41,7 @@ struct Resources {
 //! An override with the place it was written (for error messages).
 struct Set {
   std::string key, value, where;
+  bool every_graph = true;  //!< false: applies to the graphs that have the node (manifest- and scan-level)
 };
 struct Input {
   std::string name;
@@ -51,6 +52,7 @@ struct Axis {
   std::string key;
   std::vector<std::string> values;
   std::string where;
+  bool every_graph = true;
 };
 
 struct GraphEntry {
@@ -288,8 +290,13 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
   else c.cache = r.dir() / ".patina-cache";
 
   const std::string default_input = root["input"] ? r.scalar(root["input"], "input") : "mesh";
-  const auto top_sets = r.sets(root["set"]);
-  const auto top_sweep = r.sweep(root["sweep"]);
+  // manifest- and scan-level overrides and axes apply to the graphs that have the node
+  auto for_graphs_with_node = [](auto v) {
+    for (auto& x : v) x.every_graph = false;
+    return v;
+  };
+  const auto top_sets = for_graphs_with_node(r.sets(root["set"]));
+  const auto top_sweep = for_graphs_with_node(r.sweep(root["sweep"]));
   const Resources top_res = r.resources(root["resources"]);
 
   // graphs
@@ -348,7 +355,7 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
       if (!item["path"]) r.fail(item, "a scan needs `path:` (a mesh file or a glob)");
       pn.reset(item["path"]);  // rebinds (operator= would write into item)
       if (item["name"]) name = r.name_of(item["name"], "scan name");
-      proto.sets = r.sets(item["set"]);
+      proto.sets = for_graphs_with_node(r.sets(item["set"]));
       proto.inputs = r.inputs(item["inputs"]);
       proto.res = r.resources(item["resources"]);
     }
@@ -376,10 +383,26 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
     }
   }
 
+  auto node_of = [](const std::string& key) { return key.substr(0, key.find('.')); };
+  auto check_some_graph_has = [&](const std::string& key, const std::string& where) {
+    for (const auto& g : graphs)
+      if (g.graph.node(node_of(key))) return;
+    std::string list;
+    for (const auto& g : graphs) list += (list.empty() ? "" : ", ") + g.name;
+    throw ConfigError(where + ": " + key + ": no graph of the collection (" + list + ") has a node '" + node_of(key) +
+                      "'; check the node id against the graph files");
+  };
+  for (const auto& x : top_sets) check_some_graph_has(x.key, x.where);
+  for (const auto& a : top_sweep) check_some_graph_has(a.key, a.where);
+  for (const auto& sc : scans)
+    for (const auto& x : sc.sets) check_some_graph_has(x.key, x.where);
+
   // jobs: scans outermost, then graphs, then sweep points (row-major, file order)
   for (const auto& s : scans)
     for (const auto& g : graphs) {
-      std::vector<Axis> axes = top_sweep;
+      std::vector<Axis> axes;
+      for (const auto& a : top_sweep)
+        if (g.graph.node(node_of(a.key))) axes.push_back(a);
       for (const auto& a : g.sweep) {
         auto it = std::find_if(axes.begin(), axes.end(), [&](const Axis& x) { return x.key == a.key; });
         if (it != axes.end()) *it = a;
@@ -413,6 +436,7 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
         // later overrides of one key replace earlier ones (scan over graph over manifest)
         Graph check = g.graph;
         for (const auto& x : sets) {
+          if (!x.every_graph && !check.node(node_of(x.key))) continue;
           const std::string assignment = x.key + "=" + x.value;
           try {
             apply_set(check, registry, assignment, x.where + ": set");
