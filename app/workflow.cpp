@@ -29,7 +29,7 @@ namespace {
 //! libraries plus a multiple of the scan file's size (bench/RESULTS.md, "Collections": peak
 //! RSS of the shipped graphs on the meshes in data/).
 constexpr long long kBaseMemMb = 512;
-constexpr long long kMemMbPerScanMb = 256;
+constexpr long long kMemMbPerScanMb = 384;
 constexpr long long kDefaultRuntimeMin = 60;
 
 struct Resources {
@@ -301,6 +301,7 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
 
   // graphs
   std::vector<GraphEntry> graphs;
+  std::vector<YAML::Node> graph_keys;
   const YAML::Node gn = root["graphs"];
   if (!gn.IsMap() || gn.size() == 0)
     r.fail(gn, "graphs: expected a mapping of NAME: graph file, e.g. {shape: ../graphs/shape.yaml}");
@@ -322,21 +323,7 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
     } else {
       g.file = r.existing_file(v, "graph '" + g.name + "'");
     }
-    try {
-      g.graph = load_graph(g.file, registry);
-    } catch (const ConfigError& e) {
-      throw ConfigError(g.where + ": graph '" + g.name + "' does not load: " + e.what());
-    }
-    if (g.graph.sweep)
-      r.fail(kv.first, "graph '" + g.name + "' (" + g.file.filename().string() +
-                           ") has its own `sweep:` section; a collection runs one variant per job: move the axes into "
-                           "the manifest's `sweep:` (or use a graph without one)");
-    if (!g.graph.input(g.input)) {
-      std::string list;
-      for (const auto& in : g.graph.inputs) list += (list.empty() ? "" : ", ") + in.name;
-      r.fail(kv.first, "graph '" + g.name + "' has no input '" + g.input + "' for the scans (its inputs: " + list +
-                           "); say which with `input:`");
-    }
+    graph_keys.push_back(kv.first);
     graphs.push_back(std::move(g));
   }
 
@@ -383,6 +370,43 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
     }
   }
 
+  // each graph loaded with the first scan (and the graph's own inputs) in place of its
+  // default inputs, which need not exist
+  for (std::size_t gi = 0; gi < graphs.size(); ++gi) {
+    GraphEntry& g = graphs[gi];
+    GraphOverrides ov;
+    ov.inputs.push_back(g.input + "=" + scans.front().file.string());
+    for (const auto& in : g.inputs) ov.inputs.push_back(in.name + "=" + in.path.string());
+    try {
+      g.graph = load_graph(g.file, registry, ov);
+    } catch (const ConfigError& e) {
+      // an input name the graph does not have: said in the manifest's terms when the graph
+      // loads without the overrides
+      std::optional<Graph> plain;
+      try {
+        plain = load_graph(g.file, registry);
+      } catch (const ConfigError&) {
+      }
+      auto inputs_of = [](const Graph& x) {
+        std::string list;
+        for (const auto& in : x.inputs) list += (list.empty() ? "" : ", ") + in.name;
+        return list;
+      };
+      if (plain && !plain->input(g.input))
+        r.fail(graph_keys[gi], "graph '" + g.name + "' has no input '" + g.input + "' for the scans (its inputs: " +
+                                   inputs_of(*plain) + "); say which with `input:`");
+      for (const auto& in : g.inputs)
+        if (plain && !plain->input(in.name))
+          throw ConfigError(in.where + ": inputs: graph '" + g.name + "' has no input '" + in.name + "' (its inputs: " +
+                            inputs_of(*plain) + ")");
+      throw ConfigError(g.where + ": graph '" + g.name + "' does not load: " + e.what());
+    }
+    if (g.graph.sweep)
+      r.fail(graph_keys[gi], "graph '" + g.name + "' (" + g.file.filename().string() +
+                                 ") has its own `sweep:` section; a collection runs one variant per job: move the axes "
+                                 "into the manifest's `sweep:` (or use a graph without one)");
+  }
+
   auto node_of = [](const std::string& key) { return key.substr(0, key.find('.')); };
   auto check_some_graph_has = [&](const std::string& key, const std::string& where) {
     for (const auto& g : graphs)
@@ -394,8 +418,13 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
   };
   for (const auto& x : top_sets) check_some_graph_has(x.key, x.where);
   for (const auto& a : top_sweep) check_some_graph_has(a.key, a.where);
-  for (const auto& sc : scans)
+  for (const auto& sc : scans) {
     for (const auto& x : sc.sets) check_some_graph_has(x.key, x.where);
+    for (const auto& in : sc.inputs)
+      if (std::none_of(graphs.begin(), graphs.end(), [&](const GraphEntry& g) { return g.graph.input(in.name); }))
+        throw ConfigError(in.where + ": inputs: no graph of the collection has an input '" + in.name +
+                          "'; check the name against the graphs' `inputs:`");
+  }
 
   // jobs: scans outermost, then graphs, then sweep points (row-major, file order)
   for (const auto& s : scans)
@@ -451,6 +480,7 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
         j.inputs.emplace_back(g.input, s.file);
         for (const auto* ins : {&g.inputs, &s.inputs})
           for (const auto& in : *ins) {
+            if (ins == &s.inputs && !check.input(in.name)) continue;  // a scan's: graphs that have it
             if (!check.input(in.name)) {
               std::string list;
               for (const auto& gi : check.inputs) list += (list.empty() ? "" : ", ") + gi.name;

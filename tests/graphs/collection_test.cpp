@@ -78,6 +78,16 @@ TEST(CollectionManifest, ExpandsScansGraphsAndSweepPointsWithOverridesInOrder) {
   }
 }
 
+TEST(CollectionManifest, AGraphWhoseDefaultInputIsMissingRunsOnTheScans) {
+  const fs::path tmp = temp_dir("collection");
+  fs::copy_file(graph("shape.yaml"), tmp / "shape.yaml");  // its default ../data/bunny_closed.obj is not there
+  auto r = workflow(tmp, "scans: [" + mesh("fandisk.obj") + "]\ngraphs: {shape: shape.yaml}\n");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json w = json::parse(r.out);
+  ASSERT_EQ(w["jobs"].size(), 1u);
+  EXPECT_EQ(w["jobs"][0]["inputs"]["mesh"], mesh("fandisk.obj"));
+}
+
 struct BadManifest {
   std::string name, text, where, says;
 };
