@@ -309,6 +309,8 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
     GraphEntry g;
     g.name = r.name_of(kv.first, "graph name");
     g.where = r.at(kv.first);
+    for (const auto& other : graphs)
+      if (other.name == g.name) r.fail(kv.first, "the graph name '" + g.name + "' is used twice (also at " + other.where + ")");
     g.input = default_input;
     const YAML::Node v = kv.second;
     if (v.IsMap()) {
@@ -427,6 +429,7 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
   }
 
   // jobs: scans outermost, then graphs, then sweep points (row-major, file order)
+  std::set<std::string> job_ids;
   for (const auto& s : scans)
     for (const auto& g : graphs) {
       std::vector<Axis> axes;
@@ -461,6 +464,10 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
           point += (point.empty() ? "" : ",") + axes[a].key + "=" + v;
         }
         j.id = s.name + "/" + g.name + (point.empty() ? "" : "/" + folder_name(point));
+        if (!job_ids.insert(j.id).second)
+          throw ConfigError((axes.empty() ? s.where : axes.back().where) +
+                            ": two sweep points of " + s.name + "/" + g.name + " make the folder name '" + j.id +
+                                "' (values that differ only in characters a folder name cannot hold); change one");
         j.dir = c.out / "runs" / j.id;
         // later overrides of one key replace earlier ones (scan over graph over manifest)
         Graph check = g.graph;
