@@ -10,6 +10,8 @@ jobs: 2
 # 33 s); on a large cluster lower it, e.g. 0.1. Slurm accounting (slurmdbd) is optional:
 # without it the executor asks scontrol.
 max-status-checks-per-second: 1
+# a job Slurm kills (memory or time limit) must not stop the others; it runs again next time
+keep-going: true
 # shared file systems may show a finished job's files late
 latency-wait: 30
 # a partition or an account your site needs: --default-resources slurm_partition=NAME slurm_account=NAME
