@@ -297,7 +297,6 @@ PlyHeader parse_ply_header(std::string_view b, const std::string& name) {
           fail(name, at + ": unknown value type " + shown(toks[3]) + " of list property '" + p.name +
                          "' (types: char uchar short ushort int uint float double, or int8 ... float64)");
         const bool indices = el.name == "face" && (p.name == "vertex_indices" || p.name == "vertex_index");
-        const bool texcoord = el.name == "face" && p.name == "texcoord";
         const bool before_faces = face_index == std::size_t(-1) || h.elements.size() - 1 <= face_index;
         if (indices) {
           if (!el.props.empty())
@@ -306,18 +305,14 @@ PlyHeader parse_ply_header(std::string_view b, const std::string& name) {
           if (is_float(p.type))
             fail(name, at + ": vertex indices of type " + shown(toks[3]) + "; indices must be an integer type (int)");
           p.read = Read::Unsigned;
-        } else if (texcoord) {
-          bool after_indices = false;
-          for (auto& q : el.props) after_indices |= q.list && (q.name == "vertex_indices" || q.name == "vertex_index");
-          if (!after_indices)
-            fail(name, at + ": the face 'texcoord' list must come after 'vertex_indices'");
-          if (h.binary && !is_float(p.type))
-            fail(name, at + ": texcoord values of type " + shown(toks[3]) + "; OpenMesh reads them as float or double");
-          p.read = Read::Float;
         } else if (before_faces) {
+          // read without custom properties, OpenMesh takes any other list for a single value and
+          // misreads every value after it (a texture coordinate can become a face's vertex count
+          // of four billion)
           fail(name, at + ": list property '" + p.name + "' of element '" + el.name +
-                         "' cannot be skipped by OpenMesh's PLY reader (it reads one value where the list has many); "
-                         "remove it (lists are read only for face vertex_indices and texcoord)");
+                         "' cannot be read by OpenMesh's PLY reader (it reads one value where the list has many, "
+                         "and lists only as the faces' vertex_indices); remove it, or for per-corner texture "
+                         "coordinates save the mesh as OBJ with its MTL");
         }
       } else {
         if (toks.size() != 3) fail(name, at + ": expected 'property TYPE NAME', got " + shown(raw));
@@ -434,8 +429,6 @@ void check_ply_binary_body(std::string_view b, const PlyHeader& h, const std::st
       pos += std::size_t(el.count * fixed);
       continue;
     }
-    bool texcoord = false;
-    for (auto& p : el.props) texcoord |= p.list && p.name == "texcoord";
     for (u64 i = 0; i < el.count; ++i) {
       for (auto& p : el.props) {
         const std::size_t need = std::size_t(p.list ? type_size(p.count_type) : type_size(p.type));
@@ -453,8 +446,6 @@ void check_ply_binary_body(std::string_view b, const PlyHeader& h, const std::st
         if (n < 0)
           fail(name, el.name + " " + std::to_string(i) + ": list '" + p.name + "' has a negative length " +
                          std::to_string(n) + " at byte " + std::to_string(pos - need) + "; the file is corrupt");
-        if (n == 0 && texcoord && (p.name == "vertex_indices" || p.name == "vertex_index"))
-          fail(name, el.name + " " + std::to_string(i) + " has no vertices but a texcoord list; remove the empty face");
         const u64 bytes = u64(n) * u64(type_size(p.type));
         if (bytes > b.size() - pos)
           fail(name, el.name + " " + std::to_string(i) + " of " + std::to_string(el.count) + ": list '" + p.name +
@@ -482,8 +473,6 @@ void check_ply_ascii_body(std::string_view b, const PlyHeader& h, const std::str
   }
   Tokens tk(b, h.body, h.body_line);
   for (const auto& el : h.elements) {
-    bool texcoord = false;
-    for (auto& p : el.props) texcoord |= p.list && p.name == "texcoord";
     for (u64 i = 0; i < el.count; ++i) {
       auto where = [&](const PlyProp& p) {
         return "line " + std::to_string(tk.line()) + " (" + el.name + " " + std::to_string(i) + ", property '" +
@@ -522,8 +511,6 @@ void check_ply_ascii_body(std::string_view b, const PlyHeader& h, const std::str
         }
         const long long n = value(p, Read::Unsigned);
         if (n < 0) fail(name, where(p) + ": list length " + std::to_string(n) + " is negative");
-        if (n == 0 && texcoord && (p.name == "vertex_indices" || p.name == "vertex_index"))
-          fail(name, where(p) + ": a face with no vertices but a texcoord list; remove the empty face");
         if (u64(n) > (tk.remaining() + 1) / 2)
           fail(name, where(p) + ": list of " + std::to_string(n) + " values, but only " +
                          plural(tk.remaining(), "byte") + " are left in the file; " + truncated_hint(el));
@@ -627,6 +614,11 @@ void check_off(std::string_view b, const std::string& name) {
     fail(name, "line " + std::to_string(counts_line) + ": the header declares " + plural(nv, "vertex") + " and " +
                    plural(nf, "face") + " but only " + plural(left, "byte") +
                    " follow; the file is truncated or the counts are wrong");
+  // OpenMesh reads the first vertex right after the three counts, on the same line
+  if (!tk.rest_of_line().empty())
+    fail(name, "line " + std::to_string(counts_line) + ": " + shown(tk.rest_of_line()) +
+                   " after the three counts 'VERTICES FACES EDGES'; OpenMesh's OFF reader would take it for the "
+                   "first vertex and misread the rest: put the counts alone on their line");
   tk.skip_line();
   auto value = [&](const std::string& what, bool integer) {
     auto t = tk.next();

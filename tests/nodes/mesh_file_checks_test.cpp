@@ -204,6 +204,14 @@ TEST(MalformedMeshFiles, PlyLayoutsOpenMeshWouldMisread) {
   s = cube_ply_ascii();
   s.replace(s.find("1.000000"), 8, "1e39");
   EXPECT_THAT(refusal(d.write("j.ply", s)), AllOf(HasSubstr("j.ply"), HasSubstr("too large")));
+  // a face texcoord list: OpenMesh reads one value of it and takes the next for a vertex count
+  std::string t = with_header("property list uchar int vertex_indices\n",
+                              "property list uchar int vertex_indices\nproperty list uchar float texcoord\n");
+  t = t.substr(0, t.find("end_header\n") + 11);
+  for (auto& v : kCube) t += std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
+  for (auto& f : kCubeF)
+    t += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) + " 6 0 0 1 0 -1 1\n";
+  EXPECT_THAT(refusal(d.write("t.ply", t)), AllOf(HasSubstr("t.ply"), HasSubstr("list property 'texcoord'"), HasSubstr("OBJ")));
   // binary: integer coordinates are not read by OpenMesh's binary reader
   std::string b = cube_ply_binary();
   b.replace(b.find("property float x"), 16, "property int   x");
@@ -228,6 +236,9 @@ TEST(MalformedMeshFiles, OffCutAnywhereAndCountsBeyondTheFile) {
   std::string colored = off;
   colored.replace(colored.rfind('\n', colored.size() - 2), 1, " 255 0 0\n");
   EXPECT_THAT(refusal(d.write("facecolor.off", colored)), AllOf(HasSubstr("facecolor.off"), HasSubstr("COFF")));
+  // values after the counts: OpenMesh reads them as the first vertex, every later value shifts
+  EXPECT_THAT(refusal(d.write("aftercounts.off", "OFF\n8 12 0 1.5\n" + body)),
+              AllOf(HasSubstr("aftercounts.off"), HasSubstr("line 2"), HasSubstr("alone on their line")));
   // a face with more vertices than the file holds
   EXPECT_THAT(refusal(d.write("longface.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n")),
               AllOf(HasSubstr("longface.off"), HasSubstr("truncated")));
