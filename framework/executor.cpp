@@ -5,9 +5,9 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <functional>
 #include <cstdio>
 #include <cstdlib>
-#include <deque>
 #include <iomanip>
 #include <mutex>
 #include <set>
@@ -15,6 +15,8 @@
 #include <system_error>
 #include <thread>
 
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
@@ -383,16 +385,13 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
     }
   };
 
-  // Node-level scheduler: a few std::threads take ready nodes (all upstreams processed);
-  // kernels inside use TBB. Results never depend on this order.
+  // Node-level scheduler on oneTBB: a task per node, spawned when its last upstream node is
+  // processed; kernels inside use TBB too, in the same pool. Results never depend on the order.
   std::mutex qm;
-  std::condition_variable cv;
-  std::deque<std::string> ready;
   std::map<std::string, int> waiting;
-  std::size_t remaining = 0;
+  std::vector<std::string> ready;
   for (const auto& id : order) {
     if (!st[id].needed) continue;
-    ++remaining;
     int n = 0;
     for (const auto& [p, w] : st[id].decl->in)
       if (!w.from_input) ++n;
@@ -431,50 +430,38 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
     }
     say(s);
   };
-  int workers = int(std::max<std::size_t>(1, std::min<std::size_t>(remaining, opt.threads > 0 ? opt.threads : tbb::info::default_concurrency())));
-  std::vector<std::thread> pool;
-  auto worker = [&] {
-      for (;;) {
-        std::string id;
-        {
-          std::unique_lock lock(qm);
-          cv.wait(lock, [&] { return !ready.empty() || remaining == 0; });
-          if (remaining == 0) return;
-          id = ready.front();
-          ready.pop_front();
-        }
-        try {
-          process(id);
-        } catch (const std::exception& e) {
-          // nothing may escape a worker (std::terminate): whatever process() did not turn
-          // into a node status (an allocation failing outside the kernel) fails the node here
-          auto& s = st[id];
-          s.run.status = NodeStatus::Failed;
-          if (s.run.error.empty())
-            s.run.error = dynamic_cast<const std::bad_alloc*>(&e) ? out_of_memory_message(static_cast<const std::bad_alloc&>(e))
-                                                                   : e.what();
-        }
-        {
-          std::lock_guard lock(qm);
-          st[id].processed = true;
-          --remaining;
-          for (const auto& u : st[id].users)
-            if (st[u].needed && --waiting[u] == 0) ready.push_back(u);
-        }
-        cv.notify_all();
+  tbb::task_group tasks;
+  std::function<void(const std::string&)> launch = [&](const std::string& id) {
+    tasks.run([&, id] {
+      try {
+        process(id);
+      } catch (const std::exception& e) {
+        // nothing may escape a task (it would cancel the others): whatever process() did not
+        // turn into a node status (an allocation failing outside the kernel) fails the node here
+        auto& s = st[id];
+        s.run.status = NodeStatus::Failed;
+        if (s.run.error.empty())
+          s.run.error = dynamic_cast<const std::bad_alloc*>(&e) ? out_of_memory_message(static_cast<const std::bad_alloc&>(e))
+                                                                 : e.what();
       }
+      std::vector<std::string> now_ready;
+      {
+        std::lock_guard lock(qm);
+        st[id].processed = true;
+        for (const auto& u : st[id].users)
+          if (st[u].needed && --waiting[u] == 0) now_ready.push_back(u);
+      }
+      for (const auto& u : now_ready) launch(u);
+    });
   };
-  // A thread that cannot be started (a small `ulimit -v`: each needs its stack) leaves fewer
-  // workers; with none, this thread does the work. Results never depend on the count.
-  for (int w = 0; w < workers; ++w) {
-    try {
-      pool.emplace_back(worker);
-    } catch (const std::system_error&) {
-      break;
-    }
-  }
-  if (pool.empty()) worker();
-  for (auto& t : pool) t.join();
+  // --threads bounds the nodes running at once and the kernels inside them (0: all cores); a
+  // thread TBB cannot start (a small `ulimit -v`) leaves fewer, down to this one. Results
+  // never depend on the count.
+  tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    for (const auto& id : ready) launch(id);
+    tasks.wait();
+  });
 
   for (const auto& id : order) {
     auto& s = st[id];
