@@ -79,6 +79,48 @@ TEST(Cli, DamagedEntryIsReportedAndRecomputedToTheSameOutputs) {
   fs::remove_all(tmp);
 }
 
+// A warm run into a new --out copies each output's files from its export entry in the cache:
+// the same bytes, never links (editing an output leaves the cache as it was), and a damaged
+// export entry is reported and the output exported again from its value.
+TEST(Cli, WarmRunIntoANewFolderCopiesTheOutputsFromTheCache) {
+  auto tmp = temp_dir("cli");
+  ASSERT_EQ(run_patina(shape_args(tmp)).exit_code, 0);
+  const auto ref = declared_outputs(tmp / "out");
+  ASSERT_GE(ref.size(), 5u);
+  auto into = [&](const std::string& out) {
+    return run_patina("run '" + (source_dir() / "graphs/shape.yaml").string() + "' --input mesh='" +
+                      (source_dir() / "data/bunny_small.obj").string() + "' --cache-dir '" + (tmp / "cache").string() +
+                      "' --out '" + (tmp / out).string() + "'");
+  };
+  auto r = into("out2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const auto& [id, st] : cache_status(tmp / "out2/report.json")) EXPECT_EQ(st, "hit") << id;
+  EXPECT_EQ(declared_outputs(tmp / "out2"), ref);
+  int exports = 0;
+  for (const auto& e : fs::recursive_directory_iterator(tmp / "cache"))
+    if (e.path().extension() == ".entry" && read_text(e.path()).find("export") != std::string::npos) ++exports;
+  EXPECT_GE(exports, int(7)) << "one export entry per declared output of shape.yaml";
+
+  // a user editing an output: the next copy is the original again
+  for (const auto& [file, hash] : ref) std::ofstream(tmp / "out2" / file, std::ios::app) << "edited";
+  ASSERT_EQ(into("out3").exit_code, 0);
+  EXPECT_EQ(declared_outputs(tmp / "out3"), ref);
+
+  // damaged export entries: reported, exported again from the values, same bytes
+  for (const auto& e : fs::recursive_directory_iterator(tmp / "cache")) {
+    if (e.path().extension() != ".entry") continue;
+    std::string bytes = read_text(e.path());
+    if (bytes.find("export") == std::string::npos) continue;
+    bytes[bytes.size() / 2] ^= 0x5a;
+    std::ofstream(e.path(), std::ios::binary | std::ios::trunc) << bytes;
+  }
+  r = into("out4");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("damaged"), std::string::npos) << r.err;
+  EXPECT_EQ(declared_outputs(tmp / "out4"), ref);
+  fs::remove_all(tmp);
+}
+
 TEST(Cli, KilledRunLeavesNothingHalfWritten) {
   auto tmp = temp_dir("cli");
   // a clean reference run in its own cache

@@ -189,15 +189,16 @@ TEST(CacheVerify, FindsAndRemovesADamagedEntry) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = run_patina("cache verify --cache-dir " + q(tmp / "cache"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("5 entries verified, 0 damaged"), std::string::npos) << r.out;
+  // 5 node entries and one export entry per declared output (paint.yaml declares 3)
+  EXPECT_NE(r.out.find("8 entries verified, 0 damaged"), std::string::npos) << r.out;
   const auto entries = patina::Cache(tmp / "cache").list();
-  ASSERT_EQ(entries.size(), 5u);
+  ASSERT_EQ(entries.size(), 8u);
   std::string bytes = read_text(entries[0].file);
   bytes[bytes.size() / 2] ^= 0x5a;  // one flipped byte in the middle
   std::ofstream(entries[0].file, std::ios::binary | std::ios::trunc) << bytes;
   r = run_patina("cache verify --cache-dir " + q(tmp / "cache"));
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.out.find("4 entries verified, 1 damaged"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("7 entries verified, 1 damaged"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find(entries[0].file.string()), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(entries[0].file));
 }

@@ -108,15 +108,29 @@ TEST(Concurrency, TwoProcessesComputingTheSameNodesBothSucceedAndLeaveOneEntryEa
   for (auto& t : procs) t.join();
   for (const auto& r : res) ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(declared_outputs(tmp / "out0"), declared_outputs(tmp / "out1"));
-  // one entry per node key, whichever process published it
+  // one entry per node key and one export entry per declared output, whichever process
+  // published it
   std::set<std::string> keys;
   const auto report = read_json(tmp / "out0/report.json");
   for (const auto& n : report["nodes"]) keys.insert(n["key"].get<std::string>());
   ASSERT_GE(keys.size(), 5u);
-  std::set<std::string> stored;
-  for (const auto& e : patina::Cache(cache).list()) stored.insert(e.key.hex());
+  std::set<std::string> stored, exports;
+  std::size_t export_entries = 0;
+  for (const auto& e : patina::Cache(cache).list()) {
+    if (e.node_type == "export") {
+      exports.insert(e.node_id);
+      ++export_entries;
+    } else {
+      stored.insert(e.key.hex());
+    }
+  }
   EXPECT_EQ(stored, keys);
-  EXPECT_EQ(patina::Cache(cache).list().size(), keys.size());
+  EXPECT_EQ(patina::Cache(cache).list().size(), keys.size() + export_entries);
+  std::set<std::string> declared;
+  for (const auto& [file, hash] : declared_outputs(tmp / "out0")) declared.insert(file);
+  EXPECT_EQ(export_entries, exports.size()) << "an output stored twice";
+  EXPECT_FALSE(exports.empty());
+  for (const auto& f : exports) EXPECT_TRUE(declared.count(f)) << f << " is not a declared output";
   expect_cache_entries_verify(cache);
 }
 

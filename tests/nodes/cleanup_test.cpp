@@ -278,7 +278,10 @@ TEST(Cleanup, RejectsBadParameters) {
   };
   CleanupParams bad;
   bad.plane_tol_rel = 0;
-  rejected(bad, "must be > 0");
+  rejected(bad, "plane_tol_rel must be in [1e-06, 1], got 0");
+  CleanupParams nan;
+  nan.boundary_c = std::nan("");
+  rejected(nan, "boundary_c must be a finite number");
   CleanupParams neg;
   neg.convex_tol_edges = -1;
   rejected(neg, "convex_tol_edges");

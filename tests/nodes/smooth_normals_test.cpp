@@ -103,7 +103,7 @@ TEST(SmoothNormals, RejectsBadInput) {
     smooth_normals(fixtures::tetrahedron(), {.iterations = -1});
     FAIL();
   } catch (const InvalidInput& e) {
-    EXPECT_THAT(e.what(), HasSubstr("iterations must be >= 0, got -1"));
+    EXPECT_THAT(e.what(), HasSubstr("iterations must be in [0, 1000], got -1"));
   }
 }
 

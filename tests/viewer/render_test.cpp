@@ -8,7 +8,8 @@
 
 #include "framework/errors.h"
 #include "tests/viewer/test_meshes.h"
-#include "viewer/optional_types.h"
+#include "nodes/metrics/metrics.h"
+#include "nodes/paint/atlas.h"
 #include "viewer/palette.h"
 #include "viewer/viewer.h"
 
@@ -288,7 +289,6 @@ std::string error_of(F&& f) {
   return "no exception";
 }
 
-#if PATINA_VIEWER_ERROR_FIELD
 TEST(Render, ErrorHeatMapRisesWithTheError) {
   // error grows left to right: the left of the render is light, the right dark red
   auto e = std::make_shared<ErrorField>();
@@ -323,9 +323,7 @@ TEST(Render, ErrorHeatMapRisesWithTheError) {
   shaded.color_mode = "shaded";
   EXPECT_GT(foreground_fraction(render(item, shaded, "error-shaded")), 0.05);
 }
-#endif
 
-#if PATINA_VIEWER_ATLAS
 TEST(Render, AtlasTexturedModelBesideItsImage) {
   auto grid = test::grid_mesh(4);
   auto a = std::make_shared<Atlas>();
@@ -351,7 +349,6 @@ TEST(Render, AtlasTexturedModelBesideItsImage) {
   }
   EXPECT_NE(describe_face(item, small(), 20).find("chart 1: region 5"), std::string::npos);
 }
-#endif
 
 TEST(Render, RejectsBadInput) {
   auto grid = test::grid_mesh(4);

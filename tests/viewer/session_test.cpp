@@ -6,7 +6,8 @@
 #include "framework/errors.h"
 #include "tests/viewer/test_meshes.h"
 #include "viewer/interactive.h"
-#include "viewer/optional_types.h"
+#include "nodes/metrics/metrics.h"
+#include "nodes/paint/atlas.h"
 #include "viewer/viewer.h"
 
 namespace patina {
