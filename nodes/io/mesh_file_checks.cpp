@@ -240,6 +240,11 @@ PlyHeader parse_ply_header(std::string_view b, const std::string& name) {
       if (!decimal_token(toks[2]))
         fail(name, at + ": the format version " + shown(toks[2]) + " is not a number; write 'format " +
                        std::string(toks[1]) + " 1.0'");
+      // ... and so does one too large for its float (the only PLY version is 1.0)
+      const double version = std::strtod(std::string(toks[2]).c_str(), nullptr);
+      if (!(version > 0 && version < 100))
+        fail(name, at + ": the format version " + shown(toks[2]) + " is not a PLY version (PLY has only 1.0); write "
+                       "'format " + std::string(toks[1]) + " 1.0'");
       if (toks[1] == "ascii") {
       } else if (toks[1] == "binary_little_endian") {
         h.binary = true;

@@ -194,6 +194,9 @@ TEST(MalformedMeshFiles, PlyLayoutsOpenMeshWouldMisread) {
   // a version the reader cannot read as a number stopped its stream: its header loop spun
   EXPECT_THAT(refusal(d.write("v.ply", with_header("ascii 1.0", "ascii vertex_indic1.0"))),
               AllOf(HasSubstr("v.ply"), HasSubstr("line 2"), HasSubstr("format version")));
+  // ... and so did one too large for a float
+  EXPECT_THAT(refusal(d.write("w.ply", with_header("ascii 1.0", "ascii 3333333333333333333333333333333333333333331.0"))),
+              AllOf(HasSubstr("w.ply"), HasSubstr("line 2"), HasSubstr("not a PLY version")));
   // a value the reader cannot read leaves its stream stuck: named with its line
   std::string s = cube_ply_ascii();
   s.replace(s.find("1.000000"), 8, "1.0.0");
