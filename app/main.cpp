@@ -341,7 +341,20 @@ int main(int argc, char** argv) {
         eo2.progress = false;
         eo2.summary = false;
         std::optional<RunReport> vals;
+        // the run above kept what it computed: enough unless an output's node (or an input of
+        // it, for exporters that need the producer's mesh) was a hit it did not decode
+        auto kept = [&](const std::string& node, const std::string& port) {
+          auto it = rep.values.find(node);
+          return it != rep.values.end() && it->second.count(port);
+        };
+        bool rep_has_all = true;
+        for (const auto& o : todo_graph.outputs) {
+          rep_has_all &= kept(o.source.node, o.source.port);
+          for (const auto& [p, w] : g.node(o.source.node)->in)
+            if (!w.from_input) rep_has_all &= kept(w.node, w.port);
+        }
         auto load_values = [&]() -> const RunReport& {
+          if (rep_has_all) return rep;
           if (!vals) {
             vals = ex.run(g, eo2);
             for (const auto& n : vals->nodes)

@@ -7,7 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <set>
@@ -35,13 +37,22 @@ std::string args(const Job& job, const fs::path& cache, const fs::path& out, con
          "' --cache-dir '" + cache.string() + "' --out '" + out.string() + "' " + job.options + " " + extra;
 }
 
-//! No half-written output: nothing staged or temporary is left in --out.
-void expect_out_clean(const fs::path& out) {
+//! No half-written output: nothing temporary is left in --out. With `after_kill`, the staging
+//! folder of the killed process may remain (its files are not outputs yet: the next run into
+//! the folder removes it); anything staged by a process that still runs may not.
+void expect_out_clean(const fs::path& out, bool after_kill = false) {
   std::error_code ec;
-  for (const auto& e : fs::recursive_directory_iterator(out, ec)) {
-    const std::string name = e.path().filename().string();
-    EXPECT_EQ(name.find(".tmp."), std::string::npos) << "left behind: " << e.path();
-    EXPECT_EQ(name.find(".patina-staging-"), std::string::npos) << "left behind: " << e.path();
+  for (auto it = fs::recursive_directory_iterator(out, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(".patina-staging-", 0) == 0) {
+      const long pid = std::atol(name.c_str() + 16);
+      const bool dead = pid > 0 && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH;
+      EXPECT_TRUE(after_kill && dead) << "left behind: " << it->path();
+      it.disable_recursion_pending();
+      continue;
+    }
+    EXPECT_EQ(name.find(".tmp."), std::string::npos) << "left behind: " << it->path();
   }
 }
 
@@ -114,7 +125,7 @@ TEST_F(Faults, SigkillAtTwentyProgressPointsThenTheNextRunEqualsACleanRun) {
         ASSERT_GE(seen, 1) << "the run printed no progress";
         ++points;
         expect_cache_entries_verify(cache, /*allow_temporaries=*/true);
-        expect_out_clean(out / job->graph);
+        expect_out_clean(out / job->graph, /*after_kill=*/true);
       }
       std::set<std::string> present;
       for (const auto& e : patina::Cache(cache).list()) present.insert(e.key.hex());
