@@ -165,12 +165,7 @@ MetricsResult compute_metrics(const TriMesh& mesh, const MultiresSurface* surfac
                        (mesh.source_name.empty() ? std::string() : " '" + mesh.source_name + "'") +
                        " has no faces; connect a non-empty mesh");
   }
-  if (p.samples < 1) {
-    throw InvalidInput("metrics: samples must be >= 1, got " + std::to_string(p.samples));
-  }
-  if (!(p.tolerance > 0 && p.tolerance <= 1)) {
-    throw InvalidInput("metrics: tolerance must be in (0, 1], got " + std::to_string(p.tolerance));
-  }
+  metrics_params().check(p);
   if (surface && !output && (surface->levels.empty() || surface->levels.back().faces.empty())) {
     throw InvalidInput("metrics: the MultiresSurface on 'surface' has no levels or an empty "
                        "finest level; check the resample node");
@@ -361,8 +356,22 @@ MetricsResult compute_metrics(const TriMesh& mesh, const MultiresSurface* surfac
 // ---------------------------------------------------------------------------------------
 // the node
 
+const ParamBinding<MetricsParams>& metrics_params() {
+  using P = MetricsParams;
+  static const auto b = ParamBinding<P>("metrics")
+      .integer("samples", &P::samples, 1, 1e8, "Hausdorff samples per direction (all vertices, then edges, then area)")
+      .integer("seed", &P::seed, 0, 9007199254740992.0, "random stream of the area-uniform samples")
+      .integer("threads", &P::threads, 0, 1024, "0 = all cores; does not change results").no_effect()
+      .boolean("certified", &P::certified,
+               "prove an upper bound of the Hausdorff distance (max_upper) by branch and bound")
+      .real("tolerance", &P::tolerance, 1e-6, 1,
+            "certified bracket: upper - lower <= tolerance x lower (or 1e-6 of the diagonal)")
+      .boolean("per_direction", &P::per_direction,
+               "certified: bracket each direction to the tolerance, not only the two-sided value");
+  return b;
+}
+
 NodeSpec make_metrics_spec() {
-  const MetricsParams d;
   NodeSpec s;
   s.type = "metrics";
   s.version = 5;  // CHANGELOG.md
@@ -380,28 +389,10 @@ NodeSpec make_metrics_spec() {
       {"metrics", "Metrics", "see docs/metrics.md", false},
       {"error", "ErrorField", "output surface with each vertex's two-sided sampled error (its max is max_sampled)", false},
   };
-  s.params = {
-      ParamSpec::integer("samples", d.samples, 1, 1e8,
-                         "Hausdorff samples per direction (all vertices, then edges, then area)"),
-      ParamSpec::integer("seed", d.seed, 0, 9007199254740992.0,
-                         "random stream of the area-uniform samples"),
-      ParamSpec::integer("threads", d.threads, 0, 1024, "0 = all cores; does not change results")
-          .no_effect(),
-      ParamSpec::boolean("certified", d.certified,
-                         "prove an upper bound of the Hausdorff distance (max_upper) by branch and bound"),
-      ParamSpec::real("tolerance", d.tolerance, 1e-6, 1,
-                      "certified bracket: upper - lower <= tolerance x lower (or 1e-6 of the diagonal)"),
-      ParamSpec::boolean("per_direction", d.per_direction,
-                         "certified: bracket each direction to the tolerance, not only the two-sided value"),
-  };
+  s.params = metrics_params().specs();
+  s.bound_params = metrics_params().echo();
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
-    MetricsParams p;
-    p.samples = ps.get_int("samples");
-    p.seed = ps.get_int("seed");
-    p.threads = static_cast<int>(ps.get_int("threads"));
-    p.certified = ps.get_bool("certified");
-    p.tolerance = ps.get_real("tolerance");
-    p.per_direction = ps.get_bool("per_direction");
+    const auto p = metrics_params().read(ps);
     MetricsResult r = compute_metrics(in.get<TriMesh>("mesh"), in.get_opt<MultiresSurface>("surface"),
                                       in.get_opt<QuadMesh>("quads"), in.get_opt<PolyMesh>("coarse"),
                                       in.get_opt<TriMesh>("output"), p);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "framework/node.h"
+#include "framework/param_binding.h"
 #include "nodes/geometry/domain.h"
 #include "nodes/geometry/multires.h"
 #include "nodes/geometry/types.h"
@@ -39,12 +40,13 @@ std::shared_ptr<const ErrorField> read_error_field(BinaryReader& r);
 //! the ValueType (cache serialization) for ErrorField
 ValueType error_field_type();
 
+//! Defaults of `MetricsParams`; names, bounds and docs are its ParamBinding (metrics_params() below).
 struct MetricsParams {
-  long long samples = 500000;  // Hausdorff samples per direction (vertices+edges+faces), [1, 1e8]
-  long long seed = 1;          // random stream of the area samples, [0, 2^53]
+  long long samples = 500000;  // Hausdorff samples per direction (vertices+edges+faces)
+  long long seed = 1;          // random stream of the area samples
   int threads = 0;             // 0 = all cores; does not change results
   bool certified = true;       // prove an upper bound of the Hausdorff distance (max_upper)
-  double tolerance = 0.01;     // certified bracket: upper - lower <= tolerance x lower, (0, 1]
+  double tolerance = 0.01;     // certified bracket: upper - lower <= tolerance x lower
   bool per_direction = true;   // certified: bracket each direction, not only the two-sided value
 };
 
@@ -60,6 +62,9 @@ MetricsResult compute_metrics(const TriMesh& mesh, const MultiresSurface* surfac
                               const QuadMesh* quads, const PolyMesh* coarse,
                               const TriMesh* output, const MetricsParams& p = {});
 
+//! The parameters of `metrics`: names, bounds, docs (the one declaration besides the
+//! struct's defaults), read from a ParamSet and checked for structs handed in directly.
+const ParamBinding<MetricsParams>& metrics_params();
 //! `metrics`: in mesh: TriMesh, surface: MultiresSurface?, quads: QuadMesh?, coarse: PolyMesh?,
 //! output: TriMesh?; out metrics: Metrics, error: ErrorField.
 NodeSpec make_metrics_spec();

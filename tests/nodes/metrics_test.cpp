@@ -235,6 +235,25 @@ TEST(Metrics, RejectsBadInput) {
   EXPECT_THROW(compute_metrics(in, &no_levels, nullptr, nullptr, nullptr), InvalidInput);
 }
 
+// a struct handed to the kernel directly meets the catalogue's bounds
+TEST(Metrics, RejectsParametersOutsideTheirRange) {
+  const TriMesh in = trimesh(plane(3, 0.0));
+  auto message = [&](const MetricsParams& p) {
+    try {
+      compute_metrics(in, nullptr, nullptr, nullptr, &in, p);
+    } catch (const InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("no throw");
+  };
+  MetricsParams p;
+  p.samples = 0;
+  EXPECT_EQ(message(p), "metrics: samples must be in [1, 1e+08], got 0");
+  p = {};
+  p.tolerance = 0;
+  EXPECT_EQ(message(p).rfind("metrics: tolerance must be in [1e-06, 1], got ", 0), 0u) << message(p);
+}
+
 TEST(ErrorField, SerializationRoundTripAndPly) {
   ErrorField f;
   f.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0.5}};
