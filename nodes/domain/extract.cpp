@@ -77,9 +77,7 @@ PolyMesh extract_coarse_mesh(const TriMesh& mesh, const Partition& partition,
                          std::to_string(l) + ", outside [0, " + std::to_string(nR) +
                          "); every face must be labelled");
   }
-  if (!(params.constraint_corner_deg >= 0 && params.constraint_corner_deg <= 180))
-    throw InvalidInput(at + ": constraint_corner_deg must be in [0, 180], got " +
-                       std::to_string(params.constraint_corner_deg));
+  extract_params().check(params);
   for (auto fh : M.faces())
     if (M.valence(fh) != 3)
       throw InvalidInput(at + ": face " + std::to_string(fh.idx()) + " has " +
@@ -544,8 +542,19 @@ std::string check_polymesh(const PolyMesh& m) {
   return "";
 }
 
+const ParamBinding<ExtractParams>& extract_params() {
+  using P = ExtractParams;
+  static const auto b = ParamBinding<P>("extract")
+      .real("constraint_corner_deg", &P::constraint_corner_deg, 0, 180,
+            "turning angle (deg) along a constraint curve that makes a coarse corner; 180 = never")
+      .real("max_edge_ratio", &P::max_edge_ratio, 0, 1e6,
+            "split coarse edges longer than this x the median coarse edge length at their midpoint; 0 = never")
+      .boolean("strict_constraints", &P::strict_constraints,
+               "true: a constraint edge with one region on both sides is an error; false: skipped");
+  return b;
+}
+
 NodeSpec make_extract_spec() {
-  const ExtractParams d;
   NodeSpec s;
   s.type = "extract";
   s.version = 2;  // CHANGELOG.md
@@ -554,19 +563,10 @@ NodeSpec make_extract_spec() {
               {"partition", "Partition", "P_S: connected disk regions (cleanup's output)"},
               {"constraints", "Constraints", "feature / user curves: their edges become sharp coarse edges", true}};
   s.outputs = {{"coarse", "PolyMesh", "M_B with each coarse edge's input vertex chain"}};
-  s.params = {
-      ParamSpec::real("constraint_corner_deg", d.constraint_corner_deg, 0, 180,
-                      "turning angle (deg) along a constraint curve that makes a coarse corner; 180 = never"),
-      ParamSpec::real("max_edge_ratio", d.max_edge_ratio, 0, 1e6,
-                      "split coarse edges longer than this x the median coarse edge length at their midpoint; 0 = never"),
-      ParamSpec::boolean("strict_constraints", d.strict_constraints,
-                         "true: a constraint edge with one region on both sides is an error; false: skipped"),
-  };
+  s.params = extract_params().specs();
+  s.bound_params = extract_params().echo();
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
-    ExtractParams p;
-    p.constraint_corner_deg = ps.get_real("constraint_corner_deg");
-    p.strict_constraints = ps.get_bool("strict_constraints");
-    p.max_edge_ratio = ps.get_real("max_edge_ratio");
+    const auto p = extract_params().read(ps);
     ExtractStats st;
     auto out = std::make_shared<PolyMesh>(extract_coarse_mesh(
         in.get<TriMesh>("mesh"), in.get<Partition>("partition"), in.get_opt<Constraints>("constraints"), p, &st));

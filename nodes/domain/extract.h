@@ -15,13 +15,15 @@
 #include <string>
 
 #include "framework/node.h"
+#include "framework/param_binding.h"
 #include "nodes/geometry/domain.h"
 #include "nodes/geometry/types.h"
 
 namespace patina {
 
+//! Defaults of `ExtractParams`; names, bounds and docs are its ParamBinding (extract_params() below).
 struct ExtractParams {
-  double constraint_corner_deg = 45;  // turning angle (deg) of a constraint curve that makes a corner, [0, 180]; 180 = never
+  double constraint_corner_deg = 45;  // turning angle (deg) of a constraint curve that makes a corner; 180 = never
   double max_edge_ratio = 2;           // split coarse edges longer than this x the median length; 0 = never
   bool strict_constraints = false;    // true: a constraint edge inside a region is an error; false: it is skipped
 };
@@ -43,6 +45,9 @@ PolyMesh extract_coarse_mesh(const TriMesh& mesh, const Partition& partition,
 //! Returns "" when valid, else a message naming the first offending face / vertex / region.
 std::string check_polymesh(const PolyMesh& m);
 
+//! The parameters of `extract`: names, bounds, docs (the one declaration besides the
+//! struct's defaults), read from a ParamSet and checked for structs handed in directly.
+const ParamBinding<ExtractParams>& extract_params();
 //! Node `extract`: mesh: TriMesh, partition: Partition, constraints: Constraints? -> coarse: PolyMesh
 NodeSpec make_extract_spec();
 

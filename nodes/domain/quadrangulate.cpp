@@ -91,8 +91,7 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
     int face, i, j;
   };
   std::map<std::pair<int, int>, Diagonal> diagonals;
-  if (params.max_valence < 3)
-    throw InvalidInput("quadrangulate: max_valence must be >= 3, got " + std::to_string(params.max_valence));
+  quadrangulate_params().check(params);
   std::vector<int> valence(ncv, 0);  // of M_Q, which M_H0's corner vertices inherit
   for (const auto& e : coarse.edges) {
     valence[e.v0]++;
@@ -489,8 +488,22 @@ QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params
   return out;
 }
 
+const ParamBinding<QuadrangulateParams>& quadrangulate_params() {
+  using P = QuadrangulateParams;
+  static const auto b = ParamBinding<P>("quadrangulate")
+      .boolean("creases", &P::creases, "sharp (constraint) coarse edges become infinitely sharp Catmull-Clark creases")
+      .integer("max_valence", &P::max_valence, 3, 1000,
+               "a cut that would raise an M_H0 corner above this valence is taken only when no other cut is left")
+      .integer("fan_sides", &P::fan_sides, 0, 1000,
+               "coarse faces with at least this many corners become a fan of quads around a centre vertex when "
+               "that gives shorter edges than the greedy split (0 = never)")
+      .real("ring_depth", &P::ring_depth, 0, 100,
+            "coarse faces of 10 or more corners at least this deep (2 x area / perimeter, in mean side lengths) "
+            "get a ring of quads along their border around an inner polygon of about 12 vertices (0 = never)");
+  return b;
+}
+
 NodeSpec make_quadrangulate_spec() {
-  const QuadrangulateParams d;
   NodeSpec s;
   s.type = "quadrangulate";
   s.version = 3;  // CHANGELOG.md
@@ -498,22 +511,10 @@ NodeSpec make_quadrangulate_spec() {
           "where that makes shorter edges), then one Catmull-Clark step -> all-quad M_H0";
   s.inputs = {{"coarse", "PolyMesh", "M_B from extract"}};
   s.outputs = {{"quads", "QuadMesh", "M_H0 with shape numbers, valences, coarse face per quad, vertex locations on M_B"}};
-  s.params = {ParamSpec::boolean("creases", d.creases,
-                                 "sharp (constraint) coarse edges become infinitely sharp Catmull-Clark creases"),
-              ParamSpec::integer("max_valence", d.max_valence, 3, 1000,
-                                 "a cut that would raise an M_H0 corner above this valence is taken only when no other cut is left"),
-              ParamSpec::integer("fan_sides", d.fan_sides, 0, 1000,
-                                 "coarse faces with at least this many corners become a fan of quads around a centre vertex when "
-                                 "that gives shorter edges than the greedy split (0 = never)"),
-              ParamSpec::real("ring_depth", d.ring_depth, 0, 100,
-                              "coarse faces of 10 or more corners at least this deep (2 x area / perimeter, in mean side lengths) "
-                              "get a ring of quads along their border around an inner polygon of about 12 vertices (0 = never)")};
+  s.params = quadrangulate_params().specs();
+  s.bound_params = quadrangulate_params().echo();
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
-    QuadrangulateParams p;
-    p.creases = ps.get_bool("creases");
-    p.max_valence = int(ps.get_int("max_valence"));
-    p.fan_sides = int(ps.get_int("fan_sides"));
-    p.ring_depth = ps.get_real("ring_depth");
+    const auto p = quadrangulate_params().read(ps);
     auto out = std::make_shared<QuadMesh>(quadrangulate(in.get<PolyMesh>("coarse"), p));
     int regular = 0;
     for (int v : out->valences) regular += v == 4;

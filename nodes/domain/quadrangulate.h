@@ -20,19 +20,25 @@
 #include <vector>
 
 #include "framework/node.h"
+#include "framework/param_binding.h"
 #include "nodes/geometry/domain.h"
 
 namespace patina {
 
+//! Defaults of `QuadrangulateParams`; names, bounds and docs are its ParamBinding
+//! (quadrangulate_params() below).
 struct QuadrangulateParams {
   bool creases = true;   // sharp (constraint) coarse edges become infinitely sharp creases
-  int fan_sides = 6;     // faces with at least this many corners may become a fan around a centre vertex (0 = never), [0, 1000]
-  double ring_depth = 2;  // a face of 10+ corners at least this deep (2 area / perimeter, in mean side lengths) gets a ring of quads along its border (0 = never), [0, 100]
-  int max_valence = 9;   // a cut that would raise a vertex above this valence is taken only when no other is left, [3, 1000]
+  int fan_sides = 6;     // faces with at least this many corners may become a fan around a centre vertex (0 = never)
+  double ring_depth = 2;  // a face of 10+ corners at least this deep (2 area / perimeter, in mean side lengths) gets a ring of quads along its border (0 = never)
+  int max_valence = 9;   // a cut that would raise a vertex above this valence is taken only when no other is left
 };
 
 QuadMesh quadrangulate(const PolyMesh& coarse, const QuadrangulateParams& params = {});
 
+//! The parameters of `quadrangulate`: names, bounds, docs (the one declaration besides the
+//! struct's defaults), read from a ParamSet and checked for structs handed in directly.
+const ParamBinding<QuadrangulateParams>& quadrangulate_params();
 //! Node `quadrangulate`: coarse: PolyMesh -> quads: QuadMesh
 NodeSpec make_quadrangulate_spec();
 

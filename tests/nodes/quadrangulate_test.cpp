@@ -332,6 +332,35 @@ TEST(Quadrangulate, RejectsBrokenCoarseMesh) {
   EXPECT_THROW(quadrangulate(PolyMesh{}), InvalidInput);
 }
 
+// a struct handed to the kernels directly meets the catalogue's bounds
+TEST(Quadrangulate, RejectsParametersOutsideTheirRange) {
+  TriMesh t = dom_cube(4);
+  const Partition part = dom_label_by_normal_axis(t);
+  auto message = [](auto&& f) {
+    try {
+      f();
+    } catch (const InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("no throw");
+  };
+  ExtractParams ep;
+  ep.constraint_corner_deg = 200;
+  EXPECT_EQ(message([&] { extract_coarse_mesh(t, part, nullptr, ep); }),
+            "extract: constraint_corner_deg must be in [0, 180], got 200.0");
+  ep = {};
+  ep.max_edge_ratio = -1;
+  EXPECT_EQ(message([&] { extract_coarse_mesh(t, part, nullptr, ep); }),
+            "extract: max_edge_ratio must be in [0, 1e+06], got -1.0");
+  const PolyMesh c = extract_coarse_mesh(t, part);
+  QuadrangulateParams qp;
+  qp.max_valence = 2;
+  EXPECT_EQ(message([&] { quadrangulate(c, qp); }), "quadrangulate: max_valence must be in [3, 1000], got 2");
+  qp = {};
+  qp.ring_depth = 101;
+  EXPECT_EQ(message([&] { quadrangulate(c, qp); }), "quadrangulate: ring_depth must be in [0, 100], got 101.0");
+}
+
 TEST(Quadrangulate, SerializationRoundTrip) {
   TriMesh t = dom_cube(3);
   PolyMesh c = extract_coarse_mesh(t, dom_label_by_normal_axis(t));
