@@ -8,8 +8,23 @@
 
 namespace patina {
 
+const ParamBinding<LoadMeshOptions>& load_mesh_params() {
+  using P = LoadMeshOptions;
+  static const auto b = ParamBinding<P>("load-mesh")
+      .boolean("repair", &P::repair,
+               "weld duplicated vertices, drop degenerate faces, orient components consistently "
+               "(closed ones outward), split non-manifold edges and vertices (appends vertex copies; "
+               "face ids shift past dropped faces); the graphs in graphs/ set it")
+      .string("texture", &P::texture,
+              "texture image for meshes with UVs but no usable mtllib (e.g. spot_texture.png), "
+              "relative to the mesh file's folder; \"\" = the OBJ material's map_Kd")
+      .boolean("remove_unreferenced", &P::remove_unreferenced,
+               "drop vertices no face uses (renumbers vertices); by default they are kept so ids "
+               "match the file");
+  return b;
+}
+
 NodeSpec make_load_mesh_spec() {
-  const LoadMeshParams d;
   NodeSpec s;
   s.type = "load-mesh";
   s.version = 2;
@@ -20,23 +35,10 @@ NodeSpec make_load_mesh_spec() {
   s.outputs = {{"mesh", "TriMesh", "the mesh; face normals set"},
                {"repairs", "Metrics",
                 "what was repaired (counts by kind, `summary`; `repair` false: all 0) and the load warnings"}};
-  s.params = {
-      ParamSpec::boolean("repair", d.repair,
-                         "weld duplicated vertices, drop degenerate faces, orient components consistently "
-                         "(closed ones outward), split non-manifold edges and vertices (appends vertex copies; "
-                         "face ids shift past dropped faces); the graphs in graphs/ set it"),
-      ParamSpec::string("texture", d.texture,
-                        "texture image for meshes with UVs but no usable mtllib (e.g. spot_texture.png), "
-                        "relative to the mesh file's folder; \"\" = the OBJ material's map_Kd"),
-      ParamSpec::boolean("remove_unreferenced", d.remove_unreferenced,
-                         "drop vertices no face uses (renumbers vertices); by default they are kept so ids "
-                         "match the file"),
-  };
+  s.params = load_mesh_params().specs();
+  s.bound_params = load_mesh_params().echo();
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
-    LoadMeshOptions o;
-    o.repair = ps.get_bool("repair");
-    o.texture = ps.get_string("texture");
-    o.remove_unreferenced = ps.get_bool("remove_unreferenced");
+    LoadMeshOptions o = load_mesh_params().read(ps);
     if (auto* t = in.get_opt<FileValue>("texture")) o.texture = t->path.string();
     const auto& file = in.get<FileValue>("path");
     // kept whole: the output points into it (moving the TriMesh out would copy its OpenMesh mesh)

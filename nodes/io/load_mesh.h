@@ -8,15 +8,15 @@
 #include <string>
 
 #include "framework/node.h"
+#include "framework/param_binding.h"
 #include "nodes/geometry/types.h"
 
 namespace patina {
 
-struct LoadMeshParams {
-  bool repair = false;               // drop degenerate faces, re-orient, split non-manifold edges/vertices
-  std::string texture;               // texture image, relative to the mesh's folder; "" = OBJ map_Kd
-  bool remove_unreferenced = false;  // drop vertices no face uses (renumbers vertices)
-};
+//! The parameters of `load-mesh` bind LoadMeshOptions (nodes/geometry/types.h, which holds the
+//! defaults): names, docs, read from a ParamSet.
+const ParamBinding<LoadMeshOptions>& load_mesh_params();
+
 
 //! ports: in path: File, texture: File (optional, wins over the parameter); out mesh: TriMesh
 NodeSpec make_load_mesh_spec();

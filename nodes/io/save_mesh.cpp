@@ -23,21 +23,26 @@ fs::path save_mesh(const TriMesh& mesh, const fs::path& out_dir, const SaveMeshP
   return target;
 }
 
+const ParamBinding<SaveMeshParams>& save_mesh_params() {
+  static const auto b = ParamBinding<SaveMeshParams>("save-mesh").string(
+      "file", &SaveMeshParams::file,
+      "file name inside the --out folder; .ply (binary, colors), .obj (UVs, texture as <stem>_texture.png), "
+      ".off or .stl");
+  return b;
+}
+
 NodeSpec make_save_mesh_spec() {
-  const SaveMeshParams d;
   NodeSpec s;
   s.type = "save-mesh";
   s.version = 1;
   s.doc = "writes the mesh into the run's --out folder (.ply/.obj/.off/.stl by extension)";
   s.inputs = {{"mesh", "TriMesh", "mesh to write"}};
   s.outputs = {};
-  s.params = {ParamSpec::string("file", d.file,
-                                "file name inside the --out folder; .ply (binary, colors), .obj (UVs, texture "
-                                "as <stem>_texture.png), .off or .stl")};
+  s.params = save_mesh_params().specs();
+  s.bound_params = save_mesh_params().echo();
   s.side_effect = true;
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
-    SaveMeshParams p;
-    p.file = ps.get_string("file");
+    const auto p = save_mesh_params().read(ps);
     auto path = save_mesh(in.get<TriMesh>("mesh"), ctx.output_dir(), p);
     ctx.log("wrote " + path.string());
     return {};

@@ -8,10 +8,12 @@
 #include <string>
 
 #include "framework/node.h"
+#include "framework/param_binding.h"
 #include "nodes/geometry/types.h"
 
 namespace patina {
 
+//! Defaults of `SaveMeshParams`; names and docs are its ParamBinding (save_mesh_params() below).
 struct SaveMeshParams {
   std::string file = "mesh.ply";  // path inside the output folder; extension picks the format
 };
@@ -20,6 +22,9 @@ struct SaveMeshParams {
 std::filesystem::path save_mesh(const TriMesh& mesh, const std::filesystem::path& out_dir,
                                 const SaveMeshParams& p = {});
 
+//! The parameters of `save-mesh`: names, docs (the one declaration besides the struct's
+//! defaults), read from a ParamSet.
+const ParamBinding<SaveMeshParams>& save_mesh_params();
 //! ports: in mesh: TriMesh; no outputs
 NodeSpec make_save_mesh_spec();
 
