@@ -46,8 +46,7 @@ ApplyAtlasResult apply_atlas(const Atlas& a, const Image& edited_in, const Apply
     throw InvalidInput("apply-atlas: edited image is " + std::to_string(edited_in.width) + "x" +
                        std::to_string(edited_in.height) + " but the atlas is " + std::to_string(a.image.width) +
                        "x" + std::to_string(a.image.height) + "; edit the exported atlas image without resizing it");
-  if (!(p.threshold >= 0 && p.threshold <= 1))
-    throw InvalidInput("apply-atlas: threshold must be in [0, 1], got " + std::to_string(p.threshold));
+  apply_atlas_params().check(p);
   // keep RGB only (alpha of a paint program's layer export is ignored)
   Image edited;
   edited.width = edited_in.width;
@@ -125,8 +124,15 @@ ApplyAtlasResult apply_atlas(const Atlas& a, const Image& edited_in, const Apply
   return r;
 }
 
+const ParamBinding<ApplyAtlasParams>& apply_atlas_params() {
+  using P = ApplyAtlasParams;
+  static const auto b = ParamBinding<P>("apply-atlas")
+      .real("threshold", &P::threshold, 0, 1, "per-channel change that counts as edited")
+      .integer("threads", &P::threads, 0, 1024, "0 = all cores").no_effect();
+  return b;
+}
+
 NodeSpec make_apply_atlas_spec() {
-  const ApplyAtlasParams d;
   NodeSpec s;
   s.type = "apply-atlas";
   s.version = 1;
@@ -136,12 +142,10 @@ NodeSpec make_apply_atlas_spec() {
   s.outputs = {{"mesh", "TriMesh", "restored model: atlas UVs, edited texture, vertex colors"},
                {"atlas", "Atlas", "the atlas with the edited image (export .obj for OBJ+MTL+image)"},
                {"changes", "Metrics", "which charts changed and by how much"}};
-  s.params = {ParamSpec::real("threshold", d.threshold, 0, 1, "per-channel change that counts as edited"),
-              ParamSpec::integer("threads", d.threads, 0, 1024, "0 = all cores").no_effect()};
+  s.params = apply_atlas_params().specs();
+  s.bound_params = apply_atlas_params().echo();
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context&) {
-    ApplyAtlasParams p;
-    p.threshold = ps.get_real("threshold");
-    p.threads = int(ps.get_int("threads"));
+    const auto p = apply_atlas_params().read(ps);
     const auto& file = in.get<FileValue>("image");
     Image img = load_image(file.path.string());
     ApplyAtlasResult r = apply_atlas(in.get<Atlas>("atlas"), img, p);

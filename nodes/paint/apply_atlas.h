@@ -11,12 +11,15 @@
 #include <nlohmann/json.hpp>
 
 #include "framework/node.h"
+#include "framework/param_binding.h"
 #include "nodes/paint/atlas.h"
 
 namespace patina {
 
+//! Defaults of `ApplyAtlasParams`; names, bounds and docs are its ParamBinding
+//! (apply_atlas_params() below).
 struct ApplyAtlasParams {
-  double threshold = 1.5 / 255;  //!< per-channel change that counts as edited, [0, 1]
+  double threshold = 1.5 / 255;  //!< per-channel change that counts as edited
   int threads = 0;               //!< 0 = all cores; does not change results
 };
 
@@ -31,6 +34,9 @@ ApplyAtlasResult apply_atlas(const Atlas& atlas, const Image& edited, const Appl
 //! The TriMesh of an atlas (its points, faces and UVs) textured by `image`.
 TriMesh atlas_mesh(const Atlas& atlas, const Image& image);
 
+//! The parameters of `apply-atlas`: names, bounds, docs (the one declaration besides the
+//! struct's defaults), read from a ParamSet and checked for structs handed in directly.
+const ParamBinding<ApplyAtlasParams>& apply_atlas_params();
 NodeSpec make_apply_atlas_spec();
 
 }  // namespace patina

@@ -15,24 +15,6 @@ namespace {
 
 constexpr std::uint32_t kAtlasBinaryVersion = 1;
 
-ChartRelax relax_from(const std::string& s) {
-  if (s == "none") return ChartRelax::None;
-  if (s == "lscm") return ChartRelax::Lscm;
-  throw InvalidInput("atlas: relax must be none or lscm, got '" + s + "'");
-}
-AtlasSource source_from(const std::string& s) {
-  if (s == "auto") return AtlasSource::Auto;
-  if (s == "texture") return AtlasSource::Texture;
-  if (s == "vertex-colors") return AtlasSource::VertexColors;
-  if (s == "none") return AtlasSource::None;
-  throw InvalidInput("atlas: source must be auto, texture, vertex-colors or none, got '" + s + "'");
-}
-UvWrap wrap_from(const std::string& s) {
-  if (s == "clamp") return UvWrap::Clamp;
-  if (s == "repeat") return UvWrap::Repeat;
-  throw InvalidInput("atlas: wrap must be clamp or repeat, got '" + s + "'");
-}
-
 void put_vec2s(BinaryWriter& out, const std::vector<Vec2>& v) {
   std::vector<double> flat;
   flat.reserve(v.size() * 2);
@@ -66,6 +48,7 @@ void draw_line(Image& img, Vec2 a, Vec2 b, const float* rgba) {
 }  // namespace
 
 Atlas make_atlas_layout(const MeshArrays& m, const std::vector<int>& labels, const AtlasParams& p) {
+  atlas_params().check(p);
   ChartFlattenParams fp;
   fp.min_cos = p.min_cos;
   fp.relax = p.relax;
@@ -80,9 +63,6 @@ Atlas make_atlas_layout(const MeshArrays& m, const std::vector<int>& labels, con
   pp.height = p.height;
   pp.padding = p.padding;
   pp.texels_per_unit = p.texels_per_unit;
-  if (p.texels_per_unit < 0)
-    throw InvalidInput("atlas: texels_per_unit must be >= 0 (0 = fit the image), got " +
-                       std::to_string(p.texels_per_unit));
   ChartPackResult packed = pack_charts(pts, pp);
 
   Atlas a;
@@ -136,8 +116,7 @@ Atlas make_atlas(const TriMesh& mesh, const Partition& partition, const AtlasPar
     throw InvalidInput("atlas: partition has " + std::to_string(partition.labels.size()) + " labels but " +
                        mesh.source_name + " has " + std::to_string(mesh.num_faces()) +
                        " faces; wire the partition computed on this mesh");
-  if (p.image_format != "png" && p.image_format != "tif" && p.image_format != "exr")
-    throw InvalidInput("atlas: image_format must be png, tif or exr, got '" + p.image_format + "'");
+  atlas_params().check(p);
   MeshArrays m = MeshArrays::from(mesh);
   Atlas a = make_atlas_layout(m, partition.labels, p);
   BakeParams bp;
@@ -298,8 +277,32 @@ void export_atlas_obj(const Atlas& a, const std::filesystem::path& obj, const Im
   if (!out) throw IoError(obj.string() + ": write failed");
 }
 
+const ParamBinding<AtlasParams>& atlas_params() {
+  using P = AtlasParams;
+  static const auto b = ParamBinding<P>("atlas")
+      .integer("width", &P::width, 16, 16384, "image width, texels")
+      .integer("height", &P::height, 16, 16384, "image height, texels")
+      .real("texels_per_unit", &P::texels_per_unit, 0, std::nullopt,
+            "common scale, texels per model unit; 0 = largest that fits")
+      .integer("padding", &P::padding, 0, 64, "gutter texels around each chart")
+      .real("min_cos", &P::min_cos, 0.01, 0.99, "(R1) faces with n.h below it split off")
+      .choice("relax", &P::relax, {{ChartRelax::None, "none"}, {ChartRelax::Lscm, "lscm"}},
+              "relax charts (kept only where injective)")
+      .choice("source", &P::source,
+              {{AtlasSource::Auto, "auto"},
+               {AtlasSource::Texture, "texture"},
+               {AtlasSource::VertexColors, "vertex-colors"},
+               {AtlasSource::None, "none"}},
+              "what to bake: auto = texture, else vertex colors, else grey")
+      .choice("wrap", &P::wrap, {{UvWrap::Clamp, "clamp"}, {UvWrap::Repeat, "repeat"}}, "input UVs outside [0, 1]")
+      .choice("image_format", &P::image_format,
+              {{std::string("png"), "png"}, {std::string("tif"), "tif"}, {std::string("exr"), "exr"}},
+              "exported image format")
+      .integer("threads", &P::threads, 0, 1024, "0 = all cores").no_effect();
+  return b;
+}
+
 NodeSpec make_atlas_spec() {
-  const AtlasParams d;
   NodeSpec s;
   s.type = "atlas";
   s.version = 1;
@@ -307,32 +310,10 @@ NodeSpec make_atlas_spec() {
   s.inputs = {{"mesh", "TriMesh", "the surface (texture + UVs or vertex colors are baked)"},
               {"partition", "Partition", "charts: its regions (normally P_N)"}};
   s.outputs = {{"atlas", "Atlas", "UVs, charts and the baked image"}};
-  s.params = {
-      ParamSpec::integer("width", d.width, 16, 16384, "image width, texels"),
-      ParamSpec::integer("height", d.height, 16, 16384, "image height, texels"),
-      ParamSpec::real("texels_per_unit", d.texels_per_unit, 0, std::nullopt,
-                      "common scale, texels per model unit; 0 = largest that fits"),
-      ParamSpec::integer("padding", d.padding, 0, 64, "gutter texels around each chart"),
-      ParamSpec::real("min_cos", d.min_cos, 0.01, 0.99, "(R1) faces with n.h below it split off"),
-      ParamSpec::choice("relax", "lscm", {"none", "lscm"}, "relax charts (kept only where injective)"),
-      ParamSpec::choice("source", "auto", {"auto", "texture", "vertex-colors", "none"},
-                        "what to bake: auto = texture, else vertex colors, else grey"),
-      ParamSpec::choice("wrap", "clamp", {"clamp", "repeat"}, "input UVs outside [0, 1]"),
-      ParamSpec::choice("image_format", d.image_format, {"png", "tif", "exr"}, "exported image format"),
-      ParamSpec::integer("threads", d.threads, 0, 1024, "0 = all cores").no_effect(),
-  };
+  s.params = atlas_params().specs();
+  s.bound_params = atlas_params().echo();
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context&) {
-    AtlasParams p;
-    p.width = int(ps.get_int("width"));
-    p.height = int(ps.get_int("height"));
-    p.texels_per_unit = ps.get_real("texels_per_unit");
-    p.padding = int(ps.get_int("padding"));
-    p.min_cos = ps.get_real("min_cos");
-    p.relax = relax_from(ps.get_string("relax"));
-    p.source = source_from(ps.get_string("source"));
-    p.wrap = wrap_from(ps.get_string("wrap"));
-    p.image_format = ps.get_string("image_format");
-    p.threads = int(ps.get_int("threads"));
+    const auto p = atlas_params().read(ps);
     auto atlas = std::make_shared<Atlas>(make_atlas(in.get<TriMesh>("mesh"), in.get<Partition>("partition"), p));
     NodeOutputs out;
     out["atlas"] = atlas;

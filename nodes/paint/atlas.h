@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "framework/node.h"
+#include "framework/param_binding.h"
 #include "nodes/geometry/types.h"
 #include "nodes/io/image_io.h"
 #include "nodes/paint/atlas_types.h"
@@ -20,16 +21,18 @@
 
 namespace patina {
 
+//! Defaults of `AtlasParams`; names, bounds, enum names and docs are its ParamBinding
+//! (atlas_params() below).
 struct AtlasParams {
-  int width = 2048;              //!< image width, texels, [16, 16384]
-  int height = 2048;             //!< image height, texels, [16, 16384]
+  int width = 2048;              //!< image width, texels
+  int height = 2048;             //!< image height, texels
   double texels_per_unit = 0;    //!< common scale; 0 = the largest that fits the image
-  int padding = 4;               //!< gutter texels around each chart, [0, 64]
-  double min_cos = 0.25;         //!< (R1) faces with n.h below it split off, (0, 1)
-  ChartRelax relax = ChartRelax::Lscm;  //!< none | lscm (kept only where injective)
+  int padding = 4;               //!< gutter texels around each chart
+  double min_cos = 0.25;         //!< (R1) faces with n.h below it split off
+  ChartRelax relax = ChartRelax::Lscm;  //!< kept only where injective
   AtlasSource source = AtlasSource::Auto;  //!< what to bake: auto = texture, else vertex colors, else grey
-  UvWrap wrap = UvWrap::Clamp;   //!< input UVs outside [0, 1]: clamp | repeat
-  std::string image_format = "png";  //!< png | tif | exr (exported image)
+  UvWrap wrap = UvWrap::Clamp;   //!< input UVs outside [0, 1]
+  std::string image_format = "png";  //!< exported image
   int threads = 0;               //!< 0 = all cores; does not change results
 };
 
@@ -46,6 +49,9 @@ void export_atlas_obj(const Atlas& atlas, const std::filesystem::path& obj,
 //! Chart outlines (opaque lines on transparent RGBA), to keep as a layer in a paint program.
 Image chart_overlay(const Atlas& atlas);
 
+//! The parameters of `atlas`: names, bounds, enum names, docs (the one declaration besides the
+//! struct's defaults), read from a ParamSet and checked for structs handed in directly.
+const ParamBinding<AtlasParams>& atlas_params();
 NodeSpec make_atlas_spec();
 
 }  // namespace patina

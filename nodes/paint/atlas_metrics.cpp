@@ -111,20 +111,25 @@ nlohmann::json atlas_metrics(const TriMesh& mesh, const Atlas& atlas, const Atla
   return out;
 }
 
+const ParamBinding<AtlasMetricsParams>& atlas_metrics_params() {
+  using P = AtlasMetricsParams;
+  static const auto b = ParamBinding<P>("atlas-metrics")
+      .boolean("baseline", &P::baseline, "also measure the naive baseline (raw normals, no constraints)")
+      .integer("threads", &P::threads, 0, 1024, "0 = all cores").no_effect();
+  return b;
+}
+
 NodeSpec make_atlas_metrics_spec() {
-  const AtlasMetricsParams d;
   NodeSpec s;
   s.type = "atlas-metrics";
   s.version = 1;
   s.doc = "atlas quality: charts, Sander L2/Linf stretch, area distortion, packing; vs a naive baseline";
   s.inputs = {{"mesh", "TriMesh", "the mesh the atlas was made from"}, {"atlas", "Atlas", "the atlas to measure"}};
   s.outputs = {{"metrics", "Metrics", "{atlas: {...}, baseline: {...}}"}};
-  s.params = {ParamSpec::boolean("baseline", d.baseline, "also measure the naive baseline (raw normals, no constraints)"),
-              ParamSpec::integer("threads", d.threads, 0, 1024, "0 = all cores").no_effect()};
+  s.params = atlas_metrics_params().specs();
+  s.bound_params = atlas_metrics_params().echo();
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context&) {
-    AtlasMetricsParams p;
-    p.baseline = ps.get_bool("baseline");
-    p.threads = int(ps.get_int("threads"));
+    const auto p = atlas_metrics_params().read(ps);
     auto m = std::make_shared<Metrics>();
     m->data = atlas_metrics(in.get<TriMesh>("mesh"), in.get<Atlas>("atlas"), p);
     NodeOutputs out;

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "framework/node.h"
+#include "framework/param_binding.h"
 #include "nodes/paint/atlas.h"
 
 namespace patina {
@@ -28,6 +29,7 @@ struct AtlasStats {
 AtlasStats atlas_stats(const Atlas& atlas);
 nlohmann::json to_json(const AtlasStats& s);
 
+//! Defaults of `AtlasMetricsParams`; names and docs are its ParamBinding (atlas_metrics_params() below).
 struct AtlasMetricsParams {
   bool baseline = true;  //!< also build and measure the naive baseline atlas
   int threads = 0;       //!< 0 = all cores; does not change results
@@ -40,6 +42,9 @@ nlohmann::json atlas_metrics(const TriMesh& mesh, const Atlas& atlas, const Atla
 //! image doubles until its charts fit).
 Atlas naive_atlas(const MeshArrays& mesh, const Atlas& like);
 
+//! The parameters of `atlas-metrics`: names, bounds, docs (the one declaration besides the
+//! struct's defaults), read from a ParamSet.
+const ParamBinding<AtlasMetricsParams>& atlas_metrics_params();
 NodeSpec make_atlas_metrics_spec();
 
 }  // namespace patina

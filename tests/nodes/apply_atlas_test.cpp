@@ -149,3 +149,29 @@ TEST(ApplyAtlas, RejectsAResizedImage) {
   }
   EXPECT_THROW(load_image("/nonexistent/edited.png"), IoError);
 }
+
+// structs handed to the kernels directly meet the catalogue's bounds and names
+TEST(ApplyAtlas, RejectsParametersOutsideTheirRange) {
+  auto mesh = load_obj(data_path("bunny_small.obj"));
+  auto message = [](auto&& f) {
+    try {
+      f();
+    } catch (const InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("no throw");
+  };
+  AtlasParams p;
+  p.width = p.height = 256;
+  const Partition part = standin_partition(mesh);
+  AtlasParams bad = p;
+  bad.image_format = "gif";
+  EXPECT_EQ(message([&] { make_atlas(mesh, part, bad); }), "atlas: image_format has a value outside one of png|tif|exr");
+  bad = p;
+  bad.texels_per_unit = -1;
+  EXPECT_EQ(message([&] { make_atlas(mesh, part, bad); }), "atlas: texels_per_unit must be >= 0, got -1.0");
+  const Atlas a = make_atlas(mesh, part, p);
+  ApplyAtlasParams ap;
+  ap.threshold = 2;
+  EXPECT_EQ(message([&] { apply_atlas(a, a.image, ap); }), "apply-atlas: threshold must be in [0, 1], got 2.0");
+}

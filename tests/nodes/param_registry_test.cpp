@@ -150,7 +150,7 @@ TEST(ParamRegistry, YamlSetStringsRangesAndCacheKeysAgree) {
 // Nodes whose parameters are still written by hand (ParamSpec list + copy lines in the node's
 // run). The test below fails when one of them gains a binding (remove it here) or a node with
 // parameters is added without one.
-const std::set<std::string> kWithoutBinding = {"apply-atlas", "atlas", "atlas-metrics", "edit", "resample"};
+const std::set<std::string> kWithoutBinding = {"edit", "resample"};
 
 TEST(ParamRegistry, EveryParameterReachesItsOwnMember) {
   std::set<std::string> unbound;
