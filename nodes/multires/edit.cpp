@@ -99,8 +99,40 @@ Vec3 vec3_param(const nlohmann::json& j, const char* name) {
 
 }  // namespace
 
+EditParams edit_params_from(const EditNodeParams& np) {
+  EditParams p = np;
+  const auto& vs = np.vertex_ids;
+  if (!vs.is_array()) throw InvalidInput("edit: parameter 'vertices' must be a list of ids, got " + vs.dump());
+  for (const auto& v : vs) {
+    if (!v.is_number_integer()) throw InvalidInput("edit: parameter 'vertices' must hold integers, got " + v.dump());
+    p.vertices.push_back(v.get<int>());
+  }
+  p.displacement = vec3_param(np.displacement_xyz, "displacement");
+  if (!np.center_xyz.is_null()) {
+    p.use_sphere = true;
+    p.center = vec3_param(np.center_xyz, "center");
+  }
+  return p;
+}
+
+const ParamBinding<EditNodeParams>& edit_params() {
+  using P = EditNodeParams;
+  static const auto b =
+      ParamBinding<P>("edit")
+          .integer<int>("level", &P::level, 0, 9, "level whose control points move (0 = M_H0)")
+          .json("vertices", &P::vertex_ids, "list of control point ids of `level` moved fully")
+          .json("displacement", &P::displacement_xyz, "[dx, dy, dz] in world units")
+          .real("normal_offset", &P::normal_offset, std::nullopt, std::nullopt,
+                "offset along each point's normal, world units")
+          .json("center", &P::center_xyz,
+                "[x, y, z]: also move every point within `radius` (world units), weight (1 - (r/R)^2)^3; null = no sphere")
+          .real("radius", &P::radius, 0, std::nullopt, "sphere radius in world units (with center)")
+          .integer<int>("threads", &P::threads, 0, 256, "0 = all cores; does not change results")
+          .no_effect();
+  return b;
+}
+
 NodeSpec make_edit_spec() {
-  const EditParams d;
   NodeSpec s;
   s.type = "edit";
   s.version = 1;
@@ -110,33 +142,10 @@ NodeSpec make_edit_spec() {
   s.outputs = {{"surface", "MultiresSurface", "the edited hierarchy"},
                {"before", "TriMesh", "finest level before the edit"},
                {"after", "TriMesh", "finest level after the edit"}};
-  s.params = {ParamSpec::integer("level", d.level, 0, 9, "level whose control points move (0 = M_H0)"),
-              ParamSpec::json("vertices", nlohmann::json::array(), "list of control point ids of `level` moved fully"),
-              ParamSpec::json("displacement", nlohmann::json::array({0, 0, 0}), "[dx, dy, dz] in world units"),
-              ParamSpec::real("normal_offset", d.normal_offset, std::nullopt, std::nullopt,
-                              "offset along each point's normal, world units"),
-              ParamSpec::json("center", nullptr, "[x, y, z]: also move every point within `radius` (world units), "
-                                                 "weight (1 - (r/R)^2)^3; null = no sphere"),
-              ParamSpec::real("radius", d.radius, 0, std::nullopt, "sphere radius in world units (with center)"),
-              ParamSpec::integer("threads", d.threads, 0, 256, "0 = all cores; does not change results").no_effect()};
+  s.params = edit_params().specs();
+  s.bound_params = edit_params().echo();
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
-    EditParams p;
-    p.level = int(ps.get_int("level"));
-    const auto& vs = ps.get_json("vertices");
-    if (!vs.is_array()) throw InvalidInput("edit: parameter 'vertices' must be a list of ids, got " + vs.dump());
-    for (const auto& v : vs) {
-      if (!v.is_number_integer()) throw InvalidInput("edit: parameter 'vertices' must hold integers, got " + v.dump());
-      p.vertices.push_back(v.get<int>());
-    }
-    p.displacement = vec3_param(ps.get_json("displacement"), "displacement");
-    p.normal_offset = ps.get_real("normal_offset");
-    const auto& c = ps.get_json("center");
-    if (!c.is_null()) {
-      p.use_sphere = true;
-      p.center = vec3_param(c, "center");
-      p.radius = ps.get_real("radius");
-    }
-    p.threads = int(ps.get_int("threads"));
+    const EditParams p = edit_params_from(edit_params().read(ps));
     // kept whole: the meshes point into it (moving a TriMesh out would copy its OpenMesh mesh)
     auto held = std::make_shared<EditResult>(edit_surface(in.get<MultiresSurface>("surface"), p));
     auto& r = *held;

@@ -8,13 +8,16 @@
 //! \throw InvalidInput for an unknown vertex id, a level out of range, a bad radius.
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "framework/param_binding.h"
 #include "nodes/geometry/multires.h"
 #include "nodes/geometry/types.h"
 
 namespace patina {
 
 struct EditParams {
-  int level = 0;                      // level whose control points move, [0, L-1]
+  int level = 0;                      // level whose control points move, < L
   std::vector<int> vertices;          // ids of control points of `level` moved by the full displacement
   Vec3 displacement{0, 0, 0};         // world units, added to every selected point (times its weight)
   double normal_offset = 0;           // world units along each selected point's unit normal (times its weight)
@@ -34,5 +37,22 @@ struct EditResult {
 double edit_falloff(double r, double radius);
 
 EditResult edit_surface(const MultiresSurface& surface, const EditParams& p);
+
+//! The parameters of the `edit` node: EditParams' own members, with the structured ones as a
+//! graph writes them (turned into EditParams by edit_params_from()).
+struct EditNodeParams : EditParams {
+  nlohmann::json vertex_ids = nlohmann::json::array();                 // ids of control points of `level`
+  nlohmann::json displacement_xyz = nlohmann::json::array({0, 0, 0});  // [dx, dy, dz]
+  nlohmann::json center_xyz = nullptr;                                 // [x, y, z], or null = no sphere
+};
+
+//! The parameters of `edit`: names, bounds, docs (the one declaration besides the struct's
+//! defaults), read from a ParamSet.
+const ParamBinding<EditNodeParams>& edit_params();
+
+//! EditParams from the node's parameters: the ids, displacement and sphere center checked
+//! and converted (`use_sphere` when a center is given).
+//! \throw InvalidInput naming the parameter and the bad value.
+EditParams edit_params_from(const EditNodeParams& np);
 
 }  // namespace patina

@@ -1077,8 +1077,7 @@ void level_trimesh(const MultiresSurface& s, int level, TriMesh& t) {
 
 ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMesh& coarse, const QuadMesh& quads,
                         const ResampleParams& p) {
-  if (p.levels < 1 || p.levels > 8)
-    throw InvalidInput("resample: levels must be in [1, 8], got " + std::to_string(p.levels));
+  resample_params().check(p);
   if (quads.faces.empty()) throw InvalidInput("resample: M_H0 has no quads");
   std::unique_ptr<tbb::global_control> gc;
   if (p.threads > 0) gc = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, p.threads);
@@ -1308,8 +1307,52 @@ ResampleResult resample(const TriMesh& mesh, const Partition& part, const PolyMe
 
 namespace patina {
 
+const ParamBinding<ResampleParams>& resample_params() {
+  using P = ResampleParams;
+  static const auto b =
+      ParamBinding<P>("resample")
+          .integer("levels", &P::levels, 1, 8, "L, the number of levels M_H0..M_H(L-1)")
+          .choice("analysis", &P::analysis,
+                  {{AnalysisMethod::LeastSquares, "least-squares"}, {AnalysisMethod::Restriction, "restriction"}},
+                  "coarser levels: least-squares fit of the refinement, or the vertex children")
+          .choice("weights", &P::weights, {{ParamWeights::MeanValue, "mean-value"}, {ParamWeights::Harmonic, "harmonic"}},
+                  "interior parameterization weights (harmonic = cotangent clamped >= 0)")
+          .choice("polygon", &P::polygon,
+                  {{ChartPolygon::Angles, "angles"},
+                   {ChartPolygon::Ellipse, "ellipse"},
+                   {ChartPolygon::ArcLength, "arc-length"},
+                   {ChartPolygon::Regular, "regular"}},
+                  "chart polygon of each coarse face: the region's corner angles (clamped to [10, 135] deg) with sides "
+                  "close to the chains' arc lengths, else (or with ellipse) corners spaced by arc length on an ellipse "
+                  "of the region's shape, on the unit circle, or the regular k-gon")
+          .integer("stretch", &P::stretch, 0, 100,
+                   "stretch-minimizing reweighting rounds per chart (Yoshizawa et al. 2004; 0 = the plain map)")
+          .integer("balance", &P::balance, 0, 1000,
+                   "Gauss-Seidel sweeps evening out the surface areas of the M_H0 quads inside each chart (0 = none)")
+          .boolean("diagonals", &P::diagonals,
+                   "split each bent finest quad into triangles along the diagonal that lies nearer the input "
+                   "(kept in the surface; false = the shorter diagonal)")
+          .boolean("snap_chains", &P::snap_chains,
+                   "with snap_creases: where an input edge bent by that much ends inside a coarse edge chain, "
+                   "the nearest finest vertex on the chain moves onto that input vertex")
+          .real("snap_creases", &P::snap_creases, 0.0, 90.0,
+                "input edges bent by at least this many degrees pull the nearer endpoint of each finest edge "
+                "crossing them onto the crossing (0 = off)")
+          .integer("midpoints", &P::midpoints, 0, 64,
+                   "each level's chart-interior edges split at half their arc length on the input, measured at this "
+                   "many samples (0 = at their chart midpoints: the bilinear grid)")
+          .integer("relax", &P::relax, 0, 1000,
+                   "Gauss-Seidel sweeps relaxing the finest vertices inside their charts (0 = none)")
+          .integer("untangle", &P::untangle, 0, 1000,
+                   "sweeps moving the free vertices of folded finest quads towards their neighbours, on the input (0 = none)")
+          .real("untangle_reach", &P::untangle_reach, 0.0, 100.0,
+                "untangled vertices stay within this many of their shortest incident edge of where they were placed (0 = no bound)")
+          .integer("threads", &P::threads, 0, 256, "0 = all cores; does not change results")
+          .no_effect();
+  return b;
+}
+
 NodeSpec make_resample_spec() {
-  const ResampleParams d;
   NodeSpec s;
   s.type = "resample";
   s.version = 13;  // CHANGELOG.md
@@ -1321,58 +1364,10 @@ NodeSpec make_resample_spec() {
               {"quads", "QuadMesh", "M_H0 with face_coarse (and creases)"}};
   s.outputs = {{"surface", "MultiresSurface", "levels M_H0..M_H(L-1), details, creases, colors"},
                {"finest", "TriMesh", "the finest level as triangles, each bent quad split along the diagonal nearer the input"}};
-  s.params = {ParamSpec::integer("levels", d.levels, 1, 8, "L, the number of levels M_H0..M_H(L-1)"),
-              ParamSpec::choice("analysis", "least-squares", {"least-squares", "restriction"},
-                                "coarser levels: least-squares fit of the refinement, or the vertex children"),
-              ParamSpec::choice("weights", "mean-value", {"mean-value", "harmonic"},
-                                "interior parameterization weights (harmonic = cotangent clamped >= 0)"),
-              ParamSpec::choice("polygon", "angles", {"angles", "ellipse", "arc-length", "regular"},
-                                "chart polygon of each coarse face: the region's corner angles (clamped to [10, 135] deg) with sides "
-                                "close to the chains' arc lengths, else (or with ellipse) corners spaced by arc length on an ellipse "
-                                "of the region's shape, on the unit circle, or the regular k-gon"),
-              ParamSpec::integer("stretch", d.stretch, 0, 100,
-                                 "stretch-minimizing reweighting rounds per chart (Yoshizawa et al. 2004; 0 = the plain map)"),
-              ParamSpec::integer("balance", d.balance, 0, 1000,
-                                 "Gauss-Seidel sweeps evening out the surface areas of the M_H0 quads inside each chart (0 = none)"),
-              ParamSpec::boolean("diagonals", d.diagonals,
-                                 "split each bent finest quad into triangles along the diagonal that lies nearer the input "
-                                 "(kept in the surface; false = the shorter diagonal)"),
-              ParamSpec::boolean("snap_chains", d.snap_chains,
-                                 "with snap_creases: where an input edge bent by that much ends inside a coarse edge chain, "
-                                 "the nearest finest vertex on the chain moves onto that input vertex"),
-              ParamSpec::real("snap_creases", d.snap_creases, 0.0, 90.0,
-                              "input edges bent by at least this many degrees pull the nearer endpoint of each finest edge "
-                              "crossing them onto the crossing (0 = off)"),
-              ParamSpec::integer("midpoints", d.midpoints, 0, 64,
-                                 "each level's chart-interior edges split at half their arc length on the input, measured at this "
-                                 "many samples (0 = at their chart midpoints: the bilinear grid)"),
-              ParamSpec::integer("relax", d.relax, 0, 1000,
-                                 "Gauss-Seidel sweeps relaxing the finest vertices inside their charts (0 = none)"),
-              ParamSpec::integer("untangle", d.untangle, 0, 1000,
-                                 "sweeps moving the free vertices of folded finest quads towards their neighbours, on the input (0 = none)"),
-              ParamSpec::real("untangle_reach", d.untangle_reach, 0.0, 100.0,
-                              "untangled vertices stay within this many of their shortest incident edge of where they were placed (0 = no bound)"),
-              ParamSpec::integer("threads", d.threads, 0, 256, "0 = all cores; does not change results").no_effect()};
+  s.params = resample_params().specs();
+  s.bound_params = resample_params().echo();
   s.run = [](const NodeInputs& in, const ParamSet& ps, Context& ctx) -> NodeOutputs {
-    ResampleParams p;
-    p.levels = int(ps.get_int("levels"));
-    p.analysis = ps.get_string("analysis") == "restriction" ? AnalysisMethod::Restriction : AnalysisMethod::LeastSquares;
-    p.weights = ps.get_string("weights") == "harmonic" ? ParamWeights::Harmonic : ParamWeights::MeanValue;
-    p.threads = int(ps.get_int("threads"));
-    p.relax = int(ps.get_int("relax"));
-    p.balance = int(ps.get_int("balance"));
-    p.snap_creases = ps.get_real("snap_creases");
-    p.diagonals = ps.get_bool("diagonals");
-    p.snap_chains = ps.get_bool("snap_chains");
-    p.untangle = int(ps.get_int("untangle"));
-    p.untangle_reach = ps.get_real("untangle_reach");
-    p.stretch = int(ps.get_int("stretch"));
-    p.midpoints = int(ps.get_int("midpoints"));
-    const std::string poly = ps.get_string("polygon");
-    p.polygon = poly == "regular"   ? ChartPolygon::Regular
-                : poly == "ellipse" ? ChartPolygon::Ellipse
-                : poly == "angles"  ? ChartPolygon::Angles
-                                    : ChartPolygon::ArcLength;
+    const auto p = resample_params().read(ps);
     // the result stays where resample built it: `finest` points into it (an OpenMesh mesh has
     // no move, so moving the TriMesh out would copy it)
     auto r = std::make_shared<ResampleResult>(resample(in.get<TriMesh>("mesh"), in.get<Partition>("partition"),

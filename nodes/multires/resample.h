@@ -12,6 +12,7 @@
 //! \throw InvalidInput naming the coarse face / region that breaks a precondition.
 #include <vector>
 
+#include "framework/param_binding.h"
 #include "nodes/geometry/domain.h"
 #include "nodes/metrics/hausdorff.h"
 #include "nodes/geometry/multires.h"
@@ -21,20 +22,22 @@
 
 namespace patina {
 
+//! Defaults of `ResampleParams`; names, bounds, enum names and docs are its ParamBinding
+//! (resample_params() below).
 struct ResampleParams {
-  int levels = 4;                                       // L, number of levels M_H0 .. M_H(L-1), [1, 8]
+  int levels = 4;                                       // L, number of levels M_H0 .. M_H(L-1)
   AnalysisMethod analysis = AnalysisMethod::LeastSquares;  // how coarser levels are derived
   ParamWeights weights = ParamWeights::MeanValue;       // interior parameterization weights
-  ChartPolygon polygon = ChartPolygon::Angles;          // chart polygons (angles | ellipse | arc-length | regular)
-  int stretch = 3;  // stretch-minimizing reweighting rounds of each chart (ParameterizeParams), [0, 100]
-  int untangle = 20;  // sweeps untangling folded finest quads (docs/resample.md), [0, 1000]
+  ChartPolygon polygon = ChartPolygon::Angles;          // chart polygons
+  int stretch = 3;  // stretch-minimizing reweighting rounds of each chart (ParameterizeParams)
+  int untangle = 20;  // sweeps untangling folded finest quads (docs/resample.md)
   double untangle_reach = 0.5;  // bound of an untangled vertex's move, x its shortest incident edge (0 = none)
-  int midpoints = 8;  // samples along each chart-interior edge placing its child at half its surface arc length (0 = chart midpoints), [0, 64]
-  int relax = 0;   // Gauss-Seidel sweeps relaxing the finest vertices in their charts, [0, 1000]
-  int balance = 0;  // Gauss-Seidel sweeps evening out the M_H0 quads' surface areas in their charts, [0, 1000]
+  int midpoints = 8;  // samples along each chart-interior edge placing its child at half its surface arc length (0 = chart midpoints)
+  int relax = 0;   // Gauss-Seidel sweeps relaxing the finest vertices in their charts
+  int balance = 0;  // Gauss-Seidel sweeps evening out the M_H0 quads' surface areas in their charts
   bool diagonals = true;  // split each bent finest quad along the diagonal nearer the input (false: the shorter one)
   bool snap_chains = true;  // with snap_creases: bent input vertices inside coarse edge chains get a finest vertex
-  double snap_creases = 10;  // input edges bent by at least this many degrees pull a finest vertex onto each crossing (0 = off), [0, 90]
+  double snap_creases = 10;  // input edges bent by at least this many degrees pull a finest vertex onto each crossing (0 = off)
   int threads = 0;                                      // 0 = all cores; does not change results
 };
 
@@ -42,6 +45,10 @@ struct ResampleResult {
   MultiresSurface surface;
   TriMesh finest;  //!< the finest level as triangles (MultiresSurface::finest_split)
 };
+
+//! The parameters of `resample`: names, bounds, enum names, docs (the one declaration besides
+//! the struct's defaults), read from a ParamSet and checked for structs handed in directly.
+const ParamBinding<ResampleParams>& resample_params();
 
 ResampleResult resample(const TriMesh& mesh, const Partition& partition, const PolyMesh& coarse,
                         const QuadMesh& quads, const ResampleParams& p = {});

@@ -1,7 +1,7 @@
 // Every parameter of every registered node, walked from the registry: the catalogue, the
 // parsing of YAML values and --set strings, the range checks and the cache key agree with the
-// node's ParamSpec, and — for nodes whose parameters come from a ParamBinding — every
-// parameter reaches its own member of the node's Params struct and back.
+// node's ParamSpec, and every parameter reaches its own member of the node's Params struct
+// (through the node's ParamBinding) and back.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -147,11 +147,6 @@ TEST(ParamRegistry, YamlSetStringsRangesAndCacheKeysAgree) {
   }
 }
 
-// Nodes whose parameters are still written by hand (ParamSpec list + copy lines in the node's
-// run). The test below fails when one of them gains a binding (remove it here) or a node with
-// parameters is added without one.
-const std::set<std::string> kWithoutBinding = {"edit", "resample"};
-
 TEST(ParamRegistry, EveryParameterReachesItsOwnMember) {
   std::set<std::string> unbound;
   int bound = 0;
@@ -174,8 +169,9 @@ TEST(ParamRegistry, EveryParameterReachesItsOwnMember) {
       EXPECT_EQ(spec.bound_params(ParamSet(changed)), json(changed));
     }
   }
-  EXPECT_GE(bound, 6);
-  EXPECT_EQ(unbound, kWithoutBinding);
+  EXPECT_GE(bound, 16);
+  // a node with parameters but no binding would write its schema and copy lines by hand
+  EXPECT_EQ(unbound, std::set<std::string>());
 }
 
 }  // namespace
