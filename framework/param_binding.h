@@ -38,7 +38,7 @@ class ParamBinding {
 
   ParamBinding& real(std::string name, double P::*m, std::optional<double> lo, std::optional<double> hi,
                      std::string doc) {
-    return add(ParamSpec::real(std::move(name), P{}.*m, lo, hi, std::move(doc)),
+    return add(ParamSpec::real(std::move(name), defaults_.*m, lo, hi, std::move(doc)),
                [m](P& p, const ParamSet& ps, const std::string& n) { p.*m = ps.get_real(n); },
                [m](const P& p) { return nlohmann::json(p.*m); });
   }
@@ -46,19 +46,19 @@ class ParamBinding {
   template <class I, class = std::enable_if_t<std::is_integral_v<I> && !std::is_same_v<I, bool>>>
   ParamBinding& integer(std::string name, I P::*m, std::optional<double> lo, std::optional<double> hi,
                         std::string doc) {
-    return add(ParamSpec::integer(std::move(name), static_cast<long long>(P{}.*m), lo, hi, std::move(doc)),
+    return add(ParamSpec::integer(std::move(name), static_cast<long long>(defaults_.*m), lo, hi, std::move(doc)),
                [m](P& p, const ParamSet& ps, const std::string& n) { p.*m = static_cast<I>(ps.get_int(n)); },
                [m](const P& p) { return nlohmann::json(static_cast<long long>(p.*m)); });
   }
 
   ParamBinding& boolean(std::string name, bool P::*m, std::string doc) {
-    return add(ParamSpec::boolean(std::move(name), P{}.*m, std::move(doc)),
+    return add(ParamSpec::boolean(std::move(name), defaults_.*m, std::move(doc)),
                [m](P& p, const ParamSet& ps, const std::string& n) { p.*m = ps.get_bool(n); },
                [m](const P& p) { return nlohmann::json(p.*m); });
   }
 
   ParamBinding& string(std::string name, std::string P::*m, std::string doc) {
-    return add(ParamSpec::string(std::move(name), P{}.*m, std::move(doc)),
+    return add(ParamSpec::string(std::move(name), defaults_.*m, std::move(doc)),
                [m](P& p, const ParamSet& ps, const std::string& n) { p.*m = ps.get_string(n); },
                [m](const P& p) { return nlohmann::json(p.*m); });
   }
@@ -70,7 +70,7 @@ class ParamBinding {
   ParamBinding& choice(std::string name, E P::*m, std::vector<std::pair<E, std::string>> names, std::string doc) {
     std::vector<std::string> choices;
     for (auto& [v, n] : names) choices.push_back(n);
-    const auto def = name_of(names, P{}.*m);
+    const auto def = name_of(names, defaults_.*m);
     if (!def) throw Error(owner_ + ": default of '" + name + "' is not in its table of names");
     return add(ParamSpec::choice(std::move(name), *def, std::move(choices), std::move(doc)),
                [m, names](P& p, const ParamSet& ps, const std::string& n) {
@@ -90,7 +90,7 @@ class ParamBinding {
 
   //! A structured value the node validates itself (lists, maps), stored as JSON in the struct.
   ParamBinding& json(std::string name, nlohmann::json P::*m, std::string doc) {
-    return add(ParamSpec::json(std::move(name), P{}.*m, std::move(doc)),
+    return add(ParamSpec::json(std::move(name), defaults_.*m, std::move(doc)),
                [m](P& p, const ParamSet& ps, const std::string& n) { p.*m = ps.get_json(n); },
                [m](const P& p) { return p.*m; });
   }
@@ -160,6 +160,7 @@ class ParamBinding {
   }
 
   std::string owner_;
+  P defaults_{};  //!< the struct's defaults, read once
   std::vector<ParamSpec> specs_;
   std::vector<Reader> readers_;
   std::vector<Writer> writers_;

@@ -117,9 +117,11 @@ EditParams edit_params_from(const EditNodeParams& np) {
 
 const ParamBinding<EditNodeParams>& edit_params() {
   using P = EditNodeParams;
-  static const auto b =
-      ParamBinding<P>("edit")
-          .integer<int>("level", &P::level, 0, 9, "level whose control points move (0 = M_H0)")
+  // built in a named binding: destroying a temporary one of this struct (it holds vectors) trips
+  // GCC 12's -Wmaybe-uninitialized
+  static const ParamBinding<P> b = [] {
+    ParamBinding<P> x("edit");
+    x.integer<int>("level", &P::level, 0, 9, "level whose control points move (0 = M_H0)")
           .json("vertices", &P::vertex_ids, "list of control point ids of `level` moved fully")
           .json("displacement", &P::displacement_xyz, "[dx, dy, dz] in world units")
           .real("normal_offset", &P::normal_offset, std::nullopt, std::nullopt,
@@ -129,6 +131,8 @@ const ParamBinding<EditNodeParams>& edit_params() {
           .real("radius", &P::radius, 0, std::nullopt, "sphere radius in world units (with center)")
           .integer<int>("threads", &P::threads, 0, 256, "0 = all cores; does not change results")
           .no_effect();
+    return x;
+  }();
   return b;
 }
 

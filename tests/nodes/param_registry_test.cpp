@@ -109,8 +109,12 @@ TEST(ParamRegistry, CatalogueListsEveryParameterAsDeclared) {
       EXPECT_EQ(c["kind"], to_string(p.kind));
       EXPECT_EQ(c.contains("min"), p.min.has_value());
       EXPECT_EQ(c.contains("max"), p.max.has_value());
-      if (p.min) EXPECT_EQ(c["min"].get<double>(), *p.min);
-      if (p.max) EXPECT_EQ(c["max"].get<double>(), *p.max);
+      if (p.min) {
+        EXPECT_EQ(c["min"].get<double>(), *p.min);
+      }
+      if (p.max) {
+        EXPECT_EQ(c["max"].get<double>(), *p.max);
+      }
       ++params;
     }
   }
