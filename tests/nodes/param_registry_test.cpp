@@ -4,12 +4,19 @@
 // (through the node's ParamBinding) and back.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <set>
 #include <string>
 
 #include <yaml-cpp/yaml.h>
 
+#include "framework/cache.h"
+#include "framework/executor.h"
+#include "framework/graph.h"
 #include "framework/hash.h"
 #include "framework/params.h"
 #include "framework/registry.h"
@@ -176,6 +183,66 @@ TEST(ParamRegistry, EveryParameterReachesItsOwnMember) {
   EXPECT_GE(bound, 16);
   // a node with parameters but no binding would write its schema and copy lines by hand
   EXPECT_EQ(unbound, std::set<std::string>());
+}
+
+
+// The executor's cache key of every node type: a graph of that one node, each input wired to a
+// graph input, changes its key when any input's content, any result-affecting parameter, or
+// the presence of an optional input changes.
+TEST(NodeKeys, EveryNodeTypesKeyCoversEachInputAndEachParameter) {
+  const Cache no_cache{std::filesystem::path()};
+  const Executor ex(registry(), no_cache);
+  int checked = 0;
+  for (const auto& type : registry().node_types()) {
+    const NodeSpec& spec = *registry().node(type);
+    SCOPED_TRACE(type);
+    // each input port reads its own small file; `other` names a port whose file differs
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("patina_keys_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    auto file_for = [&](const std::string& port, bool other) {
+      auto f = dir / (port + (other ? ".other" : "") + ".bin");
+      std::ofstream(f, std::ios::binary | std::ios::trunc) << port << (other ? " changed" : "");
+      return f;
+    };
+    auto key_of_graph = [&](const std::map<std::string, json>& params, const std::string& omit,
+                            const std::string& other) {
+      Graph g;
+      NodeDecl d;
+      d.id = "n";
+      d.type = type;
+      d.params = ParamSet(params);
+      for (const auto& port : spec.inputs) {
+        if (port.name == omit) continue;
+        g.inputs.push_back({port.name, file_for(port.name, port.name == other), {}});
+        Wire w;
+        w.from_input = true;
+        w.node = port.name;
+        d.in[port.name] = w;
+      }
+      g.nodes.push_back(d);
+      return ex.keys(g).at("n");
+    };
+    const auto defaults = defaults_of(spec);
+    const Hash128 base = key_of_graph(defaults, "", "");
+    EXPECT_EQ(key_of_graph(defaults, "", ""), base) << "the key is not a function of its parts";
+    for (const auto& port : spec.inputs) {
+      EXPECT_NE(key_of_graph(defaults, "", port.name), base) << "input " << port.name;
+      if (port.optional) {
+        EXPECT_NE(key_of_graph(defaults, port.name, ""), base) << "optional input " << port.name;
+      }
+    }
+    for (const auto& p : spec.params) {
+      const json v = other_value(p);
+      if (v.is_null() || !p.affects_result) continue;
+      auto changed = defaults;
+      changed[p.name] = v;
+      EXPECT_NE(key_of_graph(changed, "", ""), base) << "param " << p.name;
+    }
+    std::filesystem::remove_all(dir);
+    ++checked;
+  }
+  EXPECT_EQ(checked, int(registry().node_types().size()));
+  EXPECT_GT(checked, 15);
 }
 
 }  // namespace
