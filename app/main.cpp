@@ -170,6 +170,192 @@ void forward_to_viewer(int argc, char** argv) {
 #endif
 }
 
+//! `patina run`: the graph (or its sweep), its reports and its declared outputs. Returns the exit
+//! code: 0, 1 (a node failed), 2 (bad input data).
+int run_command(const Registry& registry, const CommonOptions& run_o, const std::string& out_dir, bool with_renders) {
+  Graph g = load(run_o, registry);
+  Cache c(cache_dir_for(run_o));
+  fs::path out = out_dir.empty() ? fs::absolute("out") / g.file.stem() : fs::absolute(out_dir);
+  auto eo = exec_options(run_o);
+  eo.out_dir = out;
+  if (g.sweep) {
+    auto res = run_sweep(g, registry, c, eo, out);
+    if (!res.summary.empty()) {
+      std::printf("%s", res.summary.c_str());
+      std::printf("summary: %s; every column: %s (also .csv, .json)\n", (out / "table.md").string().c_str(),
+                  (out / "sweep.md").string().c_str());
+    } else {
+      std::printf("%s", sweep_markdown(res).c_str());
+      std::printf("sweep table: %s (also .csv, .json)\n", (out / "sweep.md").string().c_str());
+    }
+    for (const auto& row : res.rows)
+      if (!row["ok"].get<bool>()) return 1;
+    return 0;
+  }
+  eo.throw_on_failure = false;
+  eo.metrics_only_for_reports = true;  // the report needs Metrics; outputs are loaded below
+  // What writing the declared outputs reads: their nodes and those nodes' inputs.
+  auto output_nodes = [&](const std::vector<OutputDecl>& outs) {
+    std::vector<std::string> t;
+    for (const auto& o : outs) {
+      t.push_back(o.source.node);
+      for (const auto& [p, w] : g.node(o.source.node)->in)
+        if (!w.from_input) t.push_back(w.node);
+    }
+    return t;
+  };
+  if (run_o.no_cache && !g.outputs.empty()) {
+    // Without a cache nothing computed here could be loaded again: keep the outputs'
+    // values from this run (the sinks as targets keep every node in the run).
+    std::set<std::string> used;
+    for (const auto& n : g.nodes)
+      for (const auto& [p, w] : n.in)
+        if (!w.from_input) used.insert(w.node);
+    eo.targets = output_nodes(g.outputs);
+    for (const auto& n : g.nodes)
+      if (!used.count(n.id)) eo.targets.push_back(n.id);
+  }
+  Executor ex(registry, c);
+  // Values of declared outputs are needed; everything else only as far as needed.
+  RunReport rep = ex.run(g, eo);
+  write_reports(out, g, rep);
+  bool failed = false, bad_input = false;
+  for (const auto& n : rep.nodes)
+    if (n.status == NodeStatus::Failed) {
+      std::fprintf(stderr, "error: node '%s' (%s) failed: %s\n", n.id.c_str(), n.type.c_str(), n.error.c_str());
+      failed = true;
+      bad_input |= n.bad_input;
+    }
+  if (!failed && with_renders) {
+    if (!render_run) throw ConfigError("--render: this patina was built without the viewer (PATINA_BUILD_VIEWER=OFF)");
+    auto eo2 = eo;
+    for (const auto& n : g.nodes) eo2.targets.push_back(n.id);
+    eo2.progress = false;
+    eo2.summary = false;
+    RunReport all = ex.run(g, eo2);
+    auto files = render_run(g, all, out / "renders");
+    write_reports(out, g, rep);  // the HTML embeds the renders
+    std::fprintf(stderr, "rendered %zu intermediates into %s\n", files.size(), (out / "renders").string().c_str());
+  }
+  if (!failed && !g.outputs.empty()) {
+    // Outputs already written from the same node keys are up to date (like make): a
+    // manifest in the output folder records which key each file was written from.
+    const fs::path manifest_file = out / ".patina-outputs.json";
+    nlohmann::json manifest = nlohmann::json::object();
+    if (fs::is_regular_file(manifest_file)) {
+      try {
+        std::ifstream in(manifest_file);
+        manifest = nlohmann::json::parse(in);
+      } catch (const std::exception&) {
+        manifest = nlohmann::json::object();
+      }
+    }
+    Graph todo_graph = g;
+    todo_graph.outputs.clear();
+    for (const auto& o : g.outputs) {
+      std::string stamp = rep.node(o.source.node)->key.hex() + "." + o.source.port;
+      if (manifest.value(o.file, std::string()) == stamp && fs::exists(out / o.file)) continue;
+      todo_graph.outputs.push_back(o);
+      manifest[o.file] = stamp;
+    }
+    // Outputs written before from the same keys are copied from the cache's export
+    // entries; the values of the others are loaded at the first of them (without a cache,
+    // this run kept them).
+    auto eo2 = eo;
+    eo2.targets = output_nodes(todo_graph.outputs);
+    eo2.progress = false;
+    eo2.summary = false;
+    std::optional<RunReport> vals;
+    // the run above kept what it computed: enough unless an output's node (or an input of
+    // it, for exporters that need the producer's mesh) was a hit it did not decode
+    auto kept = [&](const std::string& node, const std::string& port) {
+      auto it = rep.values.find(node);
+      return it != rep.values.end() && it->second.count(port);
+    };
+    bool rep_has_all = true;
+    for (const auto& o : todo_graph.outputs) {
+      rep_has_all &= kept(o.source.node, o.source.port);
+      for (const auto& [p, w] : g.node(o.source.node)->in)
+        if (!w.from_input) rep_has_all &= kept(w.node, w.port);
+    }
+    auto load_values = [&]() -> const RunReport& {
+      if (rep_has_all) return rep;
+      if (!vals) {
+        vals = ex.run(g, eo2);
+        for (const auto& n : vals->nodes)
+          if (n.status == NodeStatus::Failed)
+            throw GraphError("node '" + n.id + "' (" + n.type + ") failed while loading the outputs: " + n.error);
+      }
+      return *vals;
+    };
+    if (!todo_graph.outputs.empty()) {
+      fs::remove(manifest_file);  // stale while files are rewritten
+      if (run_o.no_cache)
+        write_outputs(out, todo_graph, rep, registry);
+      else
+        write_outputs(out, todo_graph, rep, registry, &c, load_values);
+      write_manifest(manifest_file, manifest);
+    }
+  }
+  std::printf("report: %s\n", (out / "report.html").string().c_str());
+  std::printf("        %s\n", (out / "report.json").string().c_str());
+  return failed ? (bad_input ? 2 : 1) : 0;  // 2: bad input data, like a bad graph
+}
+
+//! `patina cache ls|size|clear|verify|gc`. Returns the exit code (verify: 1 when an entry was damaged).
+int cache_command(CLI::App& command, const std::string& cache_dir, const std::string& max_size, int grace_s) {
+  Cache c(fs::absolute(cache_dir));
+  auto* sub = command.get_subcommands().front();
+  const std::string name = sub->get_name();
+  if (name == "ls") {
+    for (const auto& e : c.list())
+      std::printf("%s  %-16s %-16s %10llu bytes\n", e.key.hex().c_str(), e.node_type.c_str(), e.node_id.c_str(),
+                  static_cast<unsigned long long>(e.bytes));
+  } else if (name == "size") {
+    std::printf("%llu bytes in %zu entries (%s)\n", static_cast<unsigned long long>(c.size_bytes()), c.list().size(),
+                c.dir().string().c_str());
+  } else if (name == "clear") {
+    c.clear();
+    std::printf("cleared %s\n", c.dir().string().c_str());
+  } else if (name == "verify") {
+    std::size_t ok = 0, bad = 0;
+    for (const auto& e : c.list()) {
+      std::string why;
+      if (e.node_type.rfind("(damaged", 0) == 0) {  // list() could not read its header
+        std::error_code ec;
+        fs::remove(e.file, ec);
+        why = e.node_type;
+      } else if (c.verify(e.key, &why)) {
+        ++ok;
+        continue;
+      }
+      if (!why.empty()) {  // no reason: removed meanwhile (a concurrent gc), not damaged
+        ++bad;
+        std::fprintf(stderr, "damaged: %s (%s)\n", e.file.string().c_str(), why.c_str());
+      }
+    }
+    std::printf("%zu entries verified, %zu damaged (removed) in %s\n", ok, bad, c.dir().string().c_str());
+    return bad ? 1 : 0;
+  } else if (name == "gc") {
+    double mult = 1;
+    std::string num = max_size;
+    char unit = num.empty() ? 0 : char(std::toupper(num.back()));
+    if (unit == 'K' || unit == 'M' || unit == 'G') {
+      mult = unit == 'K' ? 1e3 : unit == 'M' ? 1e6 : 1e9;
+      num.pop_back();
+    }
+    double v;
+    try {
+      v = std::stod(num);
+    } catch (...) {
+      throw ConfigError("--max-size " + max_size + ": expected a size like 500M or 2G");
+    }
+    if (!(v >= 0) || v * mult > 1.8e19) throw ConfigError("--max-size " + max_size + ": expected a size like 500M or 2G");
+    std::printf("removed %zu files\n", c.gc(static_cast<std::uint64_t>(v * mult), std::chrono::seconds(grace_s)));
+  }
+  return 0;
+}
+
 }  // namespace patina::app
 
 using namespace patina;
@@ -247,135 +433,7 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);  // view and render run as callbacks in here
-    if (*run) {
-      Graph g = load(run_o, registry);
-      Cache c(cache_dir_for(run_o));
-      fs::path out = out_dir.empty() ? fs::absolute("out") / g.file.stem() : fs::absolute(out_dir);
-      auto eo = exec_options(run_o);
-      eo.out_dir = out;
-      if (g.sweep) {
-        auto res = run_sweep(g, registry, c, eo, out);
-        if (!res.summary.empty()) {
-          std::printf("%s", res.summary.c_str());
-          std::printf("summary: %s; every column: %s (also .csv, .json)\n", (out / "table.md").string().c_str(),
-                      (out / "sweep.md").string().c_str());
-        } else {
-          std::printf("%s", sweep_markdown(res).c_str());
-          std::printf("sweep table: %s (also .csv, .json)\n", (out / "sweep.md").string().c_str());
-        }
-        for (const auto& row : res.rows)
-          if (!row["ok"].get<bool>()) return 1;
-        return 0;
-      }
-      eo.throw_on_failure = false;
-      eo.metrics_only_for_reports = true;  // the report needs Metrics; outputs are loaded below
-      // What writing the declared outputs reads: their nodes and those nodes' inputs.
-      auto output_nodes = [&](const std::vector<OutputDecl>& outs) {
-        std::vector<std::string> t;
-        for (const auto& o : outs) {
-          t.push_back(o.source.node);
-          for (const auto& [p, w] : g.node(o.source.node)->in)
-            if (!w.from_input) t.push_back(w.node);
-        }
-        return t;
-      };
-      if (run_o.no_cache && !g.outputs.empty()) {
-        // Without a cache nothing computed here could be loaded again: keep the outputs'
-        // values from this run (the sinks as targets keep every node in the run).
-        std::set<std::string> used;
-        for (const auto& n : g.nodes)
-          for (const auto& [p, w] : n.in)
-            if (!w.from_input) used.insert(w.node);
-        eo.targets = output_nodes(g.outputs);
-        for (const auto& n : g.nodes)
-          if (!used.count(n.id)) eo.targets.push_back(n.id);
-      }
-      Executor ex(registry, c);
-      // Values of declared outputs are needed; everything else only as far as needed.
-      RunReport rep = ex.run(g, eo);
-      write_reports(out, g, rep);
-      bool failed = false, bad_input = false;
-      for (const auto& n : rep.nodes)
-        if (n.status == NodeStatus::Failed) {
-          std::fprintf(stderr, "error: node '%s' (%s) failed: %s\n", n.id.c_str(), n.type.c_str(), n.error.c_str());
-          failed = true;
-          bad_input |= n.bad_input;
-        }
-      if (!failed && with_renders) {
-        if (!render_run) throw ConfigError("--render: this patina was built without the viewer (PATINA_BUILD_VIEWER=OFF)");
-        auto eo2 = eo;
-        for (const auto& n : g.nodes) eo2.targets.push_back(n.id);
-        eo2.progress = false;
-        eo2.summary = false;
-        RunReport all = ex.run(g, eo2);
-        auto files = render_run(g, all, out / "renders");
-        write_reports(out, g, rep);  // the HTML embeds the renders
-        std::fprintf(stderr, "rendered %zu intermediates into %s\n", files.size(), (out / "renders").string().c_str());
-      }
-      if (!failed && !g.outputs.empty()) {
-        // Outputs already written from the same node keys are up to date (like make): a
-        // manifest in the output folder records which key each file was written from.
-        const fs::path manifest_file = out / ".patina-outputs.json";
-        nlohmann::json manifest = nlohmann::json::object();
-        if (fs::is_regular_file(manifest_file)) {
-          try {
-            std::ifstream in(manifest_file);
-            manifest = nlohmann::json::parse(in);
-          } catch (const std::exception&) {
-            manifest = nlohmann::json::object();
-          }
-        }
-        Graph todo_graph = g;
-        todo_graph.outputs.clear();
-        for (const auto& o : g.outputs) {
-          std::string stamp = rep.node(o.source.node)->key.hex() + "." + o.source.port;
-          if (manifest.value(o.file, std::string()) == stamp && fs::exists(out / o.file)) continue;
-          todo_graph.outputs.push_back(o);
-          manifest[o.file] = stamp;
-        }
-        // Outputs written before from the same keys are copied from the cache's export
-        // entries; the values of the others are loaded at the first of them (without a cache,
-        // this run kept them).
-        auto eo2 = eo;
-        eo2.targets = output_nodes(todo_graph.outputs);
-        eo2.progress = false;
-        eo2.summary = false;
-        std::optional<RunReport> vals;
-        // the run above kept what it computed: enough unless an output's node (or an input of
-        // it, for exporters that need the producer's mesh) was a hit it did not decode
-        auto kept = [&](const std::string& node, const std::string& port) {
-          auto it = rep.values.find(node);
-          return it != rep.values.end() && it->second.count(port);
-        };
-        bool rep_has_all = true;
-        for (const auto& o : todo_graph.outputs) {
-          rep_has_all &= kept(o.source.node, o.source.port);
-          for (const auto& [p, w] : g.node(o.source.node)->in)
-            if (!w.from_input) rep_has_all &= kept(w.node, w.port);
-        }
-        auto load_values = [&]() -> const RunReport& {
-          if (rep_has_all) return rep;
-          if (!vals) {
-            vals = ex.run(g, eo2);
-            for (const auto& n : vals->nodes)
-              if (n.status == NodeStatus::Failed)
-                throw GraphError("node '" + n.id + "' (" + n.type + ") failed while loading the outputs: " + n.error);
-          }
-          return *vals;
-        };
-        if (!todo_graph.outputs.empty()) {
-          fs::remove(manifest_file);  // stale while files are rewritten
-          if (run_o.no_cache)
-            write_outputs(out, todo_graph, rep, registry);
-          else
-            write_outputs(out, todo_graph, rep, registry, &c, load_values);
-          write_manifest(manifest_file, manifest);
-        }
-      }
-      std::printf("report: %s\n", (out / "report.html").string().c_str());
-      std::printf("        %s\n", (out / "report.json").string().c_str());
-      return failed ? (bad_input ? 2 : 1) : 0;  // 2: bad input data, like a bad graph
-    }
+    if (*run) return run_command(registry, run_o, out_dir, with_renders);
     if (*nodes) {
       if (nodes_json) std::printf("%s\n", registry.catalogue_json().dump(2).c_str());
       else if (nodes_md) std::printf("%s", registry.catalogue_markdown().c_str());
@@ -407,58 +465,7 @@ int main(int argc, char** argv) {
       for (const auto& [id, k] : Executor(registry, c).keys(g)) std::printf("%s %s\n", k.hex().c_str(), id.c_str());
       return 0;
     }
-    if (*cache) {
-      Cache c(fs::absolute(cache_dir));
-      auto* sub = cache->get_subcommands().front();
-      const std::string name = sub->get_name();
-      if (name == "ls") {
-        for (const auto& e : c.list())
-          std::printf("%s  %-16s %-16s %10llu bytes\n", e.key.hex().c_str(), e.node_type.c_str(), e.node_id.c_str(),
-                      static_cast<unsigned long long>(e.bytes));
-      } else if (name == "size") {
-        std::printf("%llu bytes in %zu entries (%s)\n", static_cast<unsigned long long>(c.size_bytes()), c.list().size(),
-                    c.dir().string().c_str());
-      } else if (name == "clear") {
-        c.clear();
-        std::printf("cleared %s\n", c.dir().string().c_str());
-      } else if (name == "verify") {
-        std::size_t ok = 0, bad = 0;
-        for (const auto& e : c.list()) {
-          std::string why;
-          if (e.node_type.rfind("(damaged", 0) == 0) {  // list() could not read its header
-            std::error_code ec;
-            fs::remove(e.file, ec);
-            why = e.node_type;
-          } else if (c.verify(e.key, &why)) {
-            ++ok;
-            continue;
-          }
-          if (!why.empty()) {  // no reason: removed meanwhile (a concurrent gc), not damaged
-            ++bad;
-            std::fprintf(stderr, "damaged: %s (%s)\n", e.file.string().c_str(), why.c_str());
-          }
-        }
-        std::printf("%zu entries verified, %zu damaged (removed) in %s\n", ok, bad, c.dir().string().c_str());
-        return bad ? 1 : 0;
-      } else if (name == "gc") {
-        double mult = 1;
-        std::string num = max_size;
-        char unit = num.empty() ? 0 : char(std::toupper(num.back()));
-        if (unit == 'K' || unit == 'M' || unit == 'G') {
-          mult = unit == 'K' ? 1e3 : unit == 'M' ? 1e6 : 1e9;
-          num.pop_back();
-        }
-        double v;
-        try {
-          v = std::stod(num);
-        } catch (...) {
-          throw ConfigError("--max-size " + max_size + ": expected a size like 500M or 2G");
-        }
-        if (!(v >= 0) || v * mult > 1.8e19) throw ConfigError("--max-size " + max_size + ": expected a size like 500M or 2G");
-        std::printf("removed %zu files\n", c.gc(static_cast<std::uint64_t>(v * mult), std::chrono::seconds(grace_s)));
-      }
-      return 0;
-    }
+    if (*cache) return cache_command(*cache, cache_dir, max_size, grace_s);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const ConfigError& e) {
