@@ -217,25 +217,16 @@ std::map<std::string, Hash128> Executor::keys(const Graph& graph,
   return out;
 }
 
-RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
-  auto t0 = Clock::now();
-  std::optional<tbb::global_control> limit;
-  if (opt.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(opt.threads));
-
-  RunReport report;
-  std::map<std::string, Hash128> file_keys;
-  for (const auto& in : graph.inputs) {
-    report.inputs.push_back(InputRun{in.name, in.path, registry_.hash_input_file(in.path)});
-    file_keys[in.name] = report.inputs.back().content;
-  }
-  auto keys = this->keys(graph, file_keys);  // input files are read once per run
-  auto order = graph.topological_order();
-
-  std::map<std::string, State> st;
+// The run's plan in `st`: each node's state and key, what the targets need, hits leased and
+// touched, and which values must be loaded (for the targets, for the reports' Metrics, and for
+// consumers that will compute).
+static void plan_run(const Graph& graph, const Registry& registry, const Cache& cache, CacheLease& lease,
+              const std::vector<std::string>& order, const std::map<std::string, Hash128>& keys,
+              const ExecOptions& opt, std::map<std::string, State>& st) {
   for (const auto& id : order) {
     auto& s = st[id];
     s.decl = graph.node(id);
-    s.spec = registry_.node(s.decl->type);
+    s.spec = registry.node(s.decl->type);
     s.run.id = id;
     s.run.type = s.decl->type;
     s.run.version = s.spec->version;
@@ -254,16 +245,13 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
   else
     for (const auto& t : targets)
       for (const auto& a : graph.ancestors_of(t)) needed.insert(a);
-  // Leased before they are looked up: a concurrent `cache gc` keeps what this run is about to
-  // read, and what it writes (docs/framework.md, "Several processes, one cache").
-  CacheLease lease(cache_);
   for (const auto& id : order) {
     auto& s = st[id];
     s.needed = needed.count(id) > 0;
     if (!s.needed) continue;
     if (!s.spec->side_effect) lease.hold(s.run.key);
-    bool hit = !s.spec->side_effect && cache_.contains(s.run.key);
-    if (hit) cache_.touch(s.run.key);
+    bool hit = !s.spec->side_effect && cache.contains(s.run.key);
+    if (hit) cache.touch(s.run.key);
     s.run.status = hit ? NodeStatus::Hit : NodeStatus::Miss;
   }
   // A value is needed by the caller's targets, by the reports (Metrics), and by consumers
@@ -280,7 +268,80 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
     s.need_value = full || metrics;
     s.report_only = !full && metrics && opt.metrics_only_for_reports;
   }
-  const std::size_t total = needed.size();
+}
+
+// Calls `process` once for every needed node, as a oneTBB task spawned when its last upstream
+// node is processed; `process` must not throw for a node to count (what escapes it fails the
+// node). Results never depend on the order or on `threads`.
+static void run_in_dependency_order(const std::vector<std::string>& order, std::map<std::string, State>& st, int threads,
+                             const std::function<void(const std::string&)>& process) {
+  // kernels inside the nodes use TBB too, in the same pool
+  std::mutex qm;
+  std::map<std::string, int> waiting;
+  std::vector<std::string> ready;
+  for (const auto& id : order) {
+    if (!st[id].needed) continue;
+    int n = 0;
+    for (const auto& [p, w] : st[id].decl->in)
+      if (!w.from_input) ++n;
+    waiting[id] = n;
+    if (n == 0) ready.push_back(id);
+  }
+  tbb::task_group tasks;
+  std::function<void(const std::string&)> launch = [&](const std::string& id) {
+    tasks.run([&, id] {
+      try {
+        process(id);
+      } catch (const std::exception& e) {
+        // nothing may escape a task (it would cancel the others): whatever process() did not
+        // turn into a node status (an allocation failing outside the kernel) fails the node here
+        auto& s = st[id];
+        s.run.status = NodeStatus::Failed;
+        if (s.run.error.empty())
+          s.run.error = dynamic_cast<const std::bad_alloc*>(&e) ? out_of_memory_message(static_cast<const std::bad_alloc&>(e))
+                                                                 : e.what();
+      }
+      std::vector<std::string> now_ready;
+      {
+        std::lock_guard lock(qm);
+        st[id].processed = true;
+        for (const auto& u : st[id].users)
+          if (st[u].needed && --waiting[u] == 0) now_ready.push_back(u);
+      }
+      for (const auto& u : now_ready) launch(u);
+    });
+  };
+  // --threads bounds the nodes running at once and the kernels inside them (0: all cores); a
+  // thread TBB cannot start (a small `ulimit -v`) leaves fewer, down to this one. Results
+  // never depend on the count.
+  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    for (const auto& id : ready) launch(id);
+    tasks.wait();
+  });
+}
+
+RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
+  auto t0 = Clock::now();
+  std::optional<tbb::global_control> limit;
+  if (opt.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(opt.threads));
+
+  RunReport report;
+  std::map<std::string, Hash128> file_keys;
+  for (const auto& in : graph.inputs) {
+    report.inputs.push_back(InputRun{in.name, in.path, registry_.hash_input_file(in.path)});
+    file_keys[in.name] = report.inputs.back().content;
+  }
+  auto keys = this->keys(graph, file_keys);  // input files are read once per run
+  auto order = graph.topological_order();
+
+  // Leased before they are looked up: a concurrent `cache gc` keeps what this run is about to
+  // read, and what it writes (docs/framework.md, "Several processes, one cache").
+  CacheLease lease(cache_);
+  std::map<std::string, State> st;
+  plan_run(graph, registry_, cache_, lease, order, keys, opt, st);
+  std::size_t total = 0;
+  for (const auto& [id, s] : st) total += s.needed ? 1 : 0;
   std::atomic<std::size_t> finished{0};
   Watchdog watchdog(opt.node_timeout);
 
@@ -385,19 +446,6 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
     }
   };
 
-  // Node-level scheduler on oneTBB: a task per node, spawned when its last upstream node is
-  // processed; kernels inside use TBB too, in the same pool. Results never depend on the order.
-  std::mutex qm;
-  std::map<std::string, int> waiting;
-  std::vector<std::string> ready;
-  for (const auto& id : order) {
-    if (!st[id].needed) continue;
-    int n = 0;
-    for (const auto& [p, w] : st[id].decl->in)
-      if (!w.from_input) ++n;
-    waiting[id] = n;
-    if (n == 0) ready.push_back(id);
-  }
   auto process = [&](const std::string& id) {
     auto& s = st[id];
     bool upstream_bad = false;
@@ -430,38 +478,7 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
     }
     say(s);
   };
-  tbb::task_group tasks;
-  std::function<void(const std::string&)> launch = [&](const std::string& id) {
-    tasks.run([&, id] {
-      try {
-        process(id);
-      } catch (const std::exception& e) {
-        // nothing may escape a task (it would cancel the others): whatever process() did not
-        // turn into a node status (an allocation failing outside the kernel) fails the node here
-        auto& s = st[id];
-        s.run.status = NodeStatus::Failed;
-        if (s.run.error.empty())
-          s.run.error = dynamic_cast<const std::bad_alloc*>(&e) ? out_of_memory_message(static_cast<const std::bad_alloc&>(e))
-                                                                 : e.what();
-      }
-      std::vector<std::string> now_ready;
-      {
-        std::lock_guard lock(qm);
-        st[id].processed = true;
-        for (const auto& u : st[id].users)
-          if (st[u].needed && --waiting[u] == 0) now_ready.push_back(u);
-      }
-      for (const auto& u : now_ready) launch(u);
-    });
-  };
-  // --threads bounds the nodes running at once and the kernels inside them (0: all cores); a
-  // thread TBB cannot start (a small `ulimit -v`) leaves fewer, down to this one. Results
-  // never depend on the count.
-  tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
-  arena.execute([&] {
-    for (const auto& id : ready) launch(id);
-    tasks.wait();
-  });
+  run_in_dependency_order(order, st, opt.threads, process);
 
   for (const auto& id : order) {
     auto& s = st[id];
