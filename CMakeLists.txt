@@ -86,7 +86,9 @@ file(GLOB PATINA_NODES_SOURCES CONFIGURE_DEPENDS ${PATINA_NODES_GLOBS})
 add_library(patina_nodes STATIC ${PATINA_NODES_SOURCES})
 # OpenMesh's PropertyT<Vec3uc>::push_back, inlined into the mesh reader, trips GCC's
 # -Wmaybe-uninitialized on a value-initialised temporary inside OpenMesh's header.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/nodes/io/mesh_io.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/nodes/io/mesh_io.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()
 target_compile_options(patina_nodes PRIVATE ${PATINA_WARNINGS})
 target_link_libraries(patina_nodes
   PUBLIC patina_geometry patina_framework OpenMeshCore Eigen3::Eigen TBB::tbb
