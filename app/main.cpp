@@ -130,6 +130,19 @@ bool needs_viewer(int argc, char** argv) {
   return false;
 }
 
+//! The outputs' manifest written by an earlier run into this folder; empty when there is none
+//! or it cannot be read (then every output is written again).
+nlohmann::json read_manifest(const fs::path& file) {
+  if (!fs::is_regular_file(file)) return nlohmann::json::object();
+  try {
+    std::ifstream in(file);
+    nlohmann::json m = nlohmann::json::parse(in);
+    return m.is_object() ? m : nlohmann::json::object();
+  } catch (const std::exception&) {
+    return nlohmann::json::object();
+  }
+}
+
 //! The outputs' manifest, renamed into place like the outputs themselves.
 void write_manifest(const fs::path& file, const nlohmann::json& manifest) {
   fs::path tmp = file;
@@ -193,7 +206,9 @@ int run_command(const Registry& registry, const CommonOptions& run_o, const std:
     return 0;
   }
   eo.throw_on_failure = false;
-  eo.metrics_only_for_reports = true;  // the report needs Metrics; outputs are loaded below
+  eo.metrics_only_for_reports = true;  // the report needs Metrics; the rest as decided below
+  if (with_renders && !render_run)
+    throw ConfigError("--render: this patina was built without the viewer (PATINA_BUILD_VIEWER=OFF)");
   // What writing the declared outputs reads: their nodes and those nodes' inputs.
   auto output_nodes = [&](const std::vector<OutputDecl>& outs) {
     std::vector<std::string> t;
@@ -215,8 +230,35 @@ int run_command(const Registry& registry, const CommonOptions& run_o, const std:
     for (const auto& n : g.nodes)
       if (!used.count(n.id)) eo.targets.push_back(n.id);
   }
+  // Outputs already written from the same node keys are up to date (like make): a manifest
+  // in the output folder records which key each file was written from.
+  const fs::path manifest_file = out / ".patina-outputs.json";
+  const nlohmann::json old_manifest = read_manifest(manifest_file);
+  auto stamp = [](const Hash128& key, const OutputDecl& o) { return key.hex() + "." + o.source.port; };
+  auto up_to_date = [&](const OutputDecl& o, const Hash128& key) {
+    auto it = old_manifest.find(o.file);
+    return it != old_manifest.end() && it->is_string() && *it == stamp(key, o) && fs::exists(out / o.file);
+  };
+  // One executor run gives every value this command uses: the renders need all of them; an
+  // output written before from the same key is copied from the cache's export entry, any other
+  // needs its node's value (and its inputs', for exporters that need the producer's mesh).
+  eo.keep_values = [&](const std::map<std::string, Hash128>& keys) {
+    std::set<std::string> keep;
+    if (with_renders) {
+      for (const auto& n : g.nodes) keep.insert(n.id);
+      return keep;
+    }
+    std::vector<OutputDecl> to_export;
+    for (const auto& o : g.outputs) {
+      const Hash128& key = keys.at(o.source.node);
+      if (up_to_date(o, key)) continue;
+      if (c.enabled() && c.contains(export_key(key, o.source.port, o.file))) continue;
+      to_export.push_back(o);
+    }
+    for (const auto& id : output_nodes(to_export)) keep.insert(id);
+    return keep;
+  };
   Executor ex(registry, c);
-  // Values of declared outputs are needed; everything else only as far as needed.
   RunReport rep = ex.run(g, eo);
   write_reports(out, g, rep);
   bool failed = false, bad_input = false;
@@ -227,47 +269,37 @@ int run_command(const Registry& registry, const CommonOptions& run_o, const std:
       bad_input |= n.bad_input;
     }
   if (!failed && with_renders) {
-    if (!render_run) throw ConfigError("--render: this patina was built without the viewer (PATINA_BUILD_VIEWER=OFF)");
-    auto eo2 = eo;
-    for (const auto& n : g.nodes) eo2.targets.push_back(n.id);
-    eo2.progress = false;
-    eo2.summary = false;
-    RunReport all = ex.run(g, eo2);
-    auto files = render_run(g, all, out / "renders");
+    auto files = render_run(g, rep, out / "renders");
     write_reports(out, g, rep);  // the HTML embeds the renders
     std::fprintf(stderr, "rendered %zu intermediates into %s\n", files.size(), (out / "renders").string().c_str());
   }
   if (!failed && !g.outputs.empty()) {
-    // Outputs already written from the same node keys are up to date (like make): a
-    // manifest in the output folder records which key each file was written from.
-    const fs::path manifest_file = out / ".patina-outputs.json";
-    nlohmann::json manifest = nlohmann::json::object();
-    if (fs::is_regular_file(manifest_file)) {
-      try {
-        std::ifstream in(manifest_file);
-        manifest = nlohmann::json::parse(in);
-      } catch (const std::exception&) {
-        manifest = nlohmann::json::object();
-      }
-    }
+    nlohmann::json manifest = old_manifest;
     Graph todo_graph = g;
     todo_graph.outputs.clear();
     for (const auto& o : g.outputs) {
-      std::string stamp = rep.node(o.source.node)->key.hex() + "." + o.source.port;
-      if (manifest.value(o.file, std::string()) == stamp && fs::exists(out / o.file)) continue;
+      const Hash128& key = rep.node(o.source.node)->key;
+      if (up_to_date(o, key)) continue;
       todo_graph.outputs.push_back(o);
-      manifest[o.file] = stamp;
+      manifest[o.file] = stamp(key, o);
     }
-    // Outputs written before from the same keys are copied from the cache's export
-    // entries; the values of the others are loaded at the first of them (without a cache,
-    // this run kept them).
-    auto eo2 = eo;
-    eo2.targets = output_nodes(todo_graph.outputs);
-    eo2.progress = false;
-    eo2.summary = false;
+    // An export entry removed by a concurrent `cache gc` between the run and the copy is the
+    // one case in which the values are loaded by a second run.
     std::optional<RunReport> vals;
-    // the run above kept what it computed: enough unless an output's node (or an input of
-    // it, for exporters that need the producer's mesh) was a hit it did not decode
+    auto load_values = [&]() -> const RunReport& {
+      if (!vals) {
+        auto eo2 = eo;
+        eo2.targets = output_nodes(todo_graph.outputs);
+        eo2.keep_values = nullptr;
+        eo2.progress = false;
+        eo2.summary = false;
+        vals = ex.run(g, eo2);
+        for (const auto& n : vals->nodes)
+          if (n.status == NodeStatus::Failed)
+            throw GraphError("node '" + n.id + "' (" + n.type + ") failed while loading the outputs: " + n.error);
+      }
+      return *vals;
+    };
     auto kept = [&](const std::string& node, const std::string& port) {
       auto it = rep.values.find(node);
       return it != rep.values.end() && it->second.count(port);
@@ -278,20 +310,12 @@ int run_command(const Registry& registry, const CommonOptions& run_o, const std:
       for (const auto& [p, w] : g.node(o.source.node)->in)
         if (!w.from_input) rep_has_all &= kept(w.node, w.port);
     }
-    auto load_values = [&]() -> const RunReport& {
-      if (rep_has_all) return rep;
-      if (!vals) {
-        vals = ex.run(g, eo2);
-        for (const auto& n : vals->nodes)
-          if (n.status == NodeStatus::Failed)
-            throw GraphError("node '" + n.id + "' (" + n.type + ") failed while loading the outputs: " + n.error);
-      }
-      return *vals;
-    };
     if (!todo_graph.outputs.empty()) {
       fs::remove(manifest_file);  // stale while files are rewritten
       if (run_o.no_cache)
         write_outputs(out, todo_graph, rep, registry);
+      else if (rep_has_all)
+        write_outputs(out, todo_graph, rep, registry, &c);
       else
         write_outputs(out, todo_graph, rep, registry, &c, load_values);
       write_manifest(manifest_file, manifest);

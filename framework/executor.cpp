@@ -240,6 +240,7 @@ static void plan_run(const Graph& graph, const Registry& registry, const Cache& 
   std::set<std::string> targets(opt.targets.begin(), opt.targets.end());
   for (const auto& t : targets)
     if (!st.count(t)) throw GraphError("no node '" + t + "' in the graph");
+  const std::set<std::string> keep = opt.keep_values ? opt.keep_values(keys) : std::set<std::string>{};
   std::set<std::string> needed;
   if (targets.empty()) needed.insert(order.begin(), order.end());
   else
@@ -259,7 +260,7 @@ static void plan_run(const Graph& graph, const Registry& registry, const Cache& 
   for (auto it = order.rbegin(); it != order.rend(); ++it) {
     auto& s = st[*it];
     if (!s.needed) continue;
-    bool full = targets.count(*it) > 0;
+    bool full = targets.count(*it) > 0 || keep.count(*it) > 0;
     for (const auto& u : s.users)
       if (st[u].needed && st[u].run.status == NodeStatus::Miss) full = true;
     bool metrics = false;

@@ -3,8 +3,10 @@
 //! nodes in dependency order, independent ones concurrently (oneTBB). A failing node marks
 //! its dependents skipped; the run then throws GraphError naming the node.
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -57,6 +59,11 @@ struct ExecOptions {
   //! true: a cached node that is loaded only for the reports gets just its Metrics outputs
   //! decoded (RunReport::values then lacks its other outputs); false: all of them
   bool metrics_only_for_reports = false;
+  //! Called once with every node's key before anything runs: the nodes it names (among the
+  //! needed ones) get their values decoded into RunReport::values even when they are cache
+  //! hits, as if they were targets. A caller that knows from the keys which values it will
+  //! use (outputs not exported before, renders) gets them from this one run.
+  std::function<std::set<std::string>(const std::map<std::string, Hash128>& keys)> keep_values;
   //! > 0: a node computing longer than this many seconds stops the process with a message
   //! naming it (exit code 1): a batch job never waits on a runaway node. Kernels are not
   //! interruptible, so the stop is the process's; the cache and outputs stay consistent

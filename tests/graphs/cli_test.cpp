@@ -106,6 +106,20 @@ TEST(Cli, WarmRunIntoANewFolderCopiesTheOutputsFromTheCache) {
   ASSERT_EQ(into("out3").exit_code, 0);
   EXPECT_EQ(declared_outputs(tmp / "out3"), ref);
 
+  // export entries removed (`cache gc`, another patina version): the run decodes the outputs'
+  // values and exports them again, same bytes
+  {
+    std::vector<fs::path> export_entries;
+    for (const auto& e : fs::recursive_directory_iterator(tmp / "cache"))
+      if (e.path().extension() == ".entry" && read_text(e.path()).find("export") != std::string::npos)
+        export_entries.push_back(e.path());
+    ASSERT_FALSE(export_entries.empty());
+    for (const auto& f : export_entries) fs::remove(f);
+    auto r0 = into("out3c");
+    ASSERT_EQ(r0.exit_code, 0) << r0.err;
+    EXPECT_EQ(declared_outputs(tmp / "out3c"), ref);
+  }
+
   // damaged export entries: reported, exported again from the values, same bytes
   for (const auto& e : fs::recursive_directory_iterator(tmp / "cache")) {
     if (e.path().extension() != ".entry") continue;
