@@ -29,7 +29,7 @@
 #endif
 
 using namespace patina;
-using namespace patina::testing;
+using namespace patina::fixtures;
 
 namespace {
 

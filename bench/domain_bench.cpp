@@ -11,13 +11,13 @@
 #include <string>
 
 // the fixtures library is not linked into benchmarks; compile its one source here
-#include "tests/fixtures/domain_fixtures.cpp"
+#include "tests/fixtures/domain_fixtures.h"
 
 #include "nodes/domain/extract.h"
 #include "nodes/domain/quadrangulate.h"
 
 using namespace patina;
-using namespace patina::testing;
+using namespace patina::fixtures;
 
 namespace {
 
@@ -38,7 +38,7 @@ Loaded& load(const Case& c) {
   auto it = cache.find(c.file);
   if (it == cache.end()) {
     Loaded l;
-    l.mesh = dom_load(std::string(PATINA_SOURCE_DIR) + "/data/" + c.file);
+    l.mesh = load_with_openmesh(std::string(PATINA_SOURCE_DIR) + "/data/" + c.file);
     l.partition = dom_label_voronoi(l.mesh, c.regions);
     it = cache.emplace(c.file, std::move(l)).first;
   }

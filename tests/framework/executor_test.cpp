@@ -32,8 +32,8 @@ nodes:
 class Exec : public ::testing::Test {
  protected:
   void SetUp() override {
-    toy::register_toy(reg);
-    toy::reset_runs();
+    fixtures::register_toy(reg);
+    fixtures::reset_runs();
     dir = fs::temp_directory_path() / ("patina_exec_" + std::to_string(::getpid()) + "_" +
                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir);
@@ -47,7 +47,7 @@ class Exec : public ::testing::Test {
     return Executor(reg, c).run(g, o);
   }
   double number(const RunReport& r, const std::string& id, const std::string& port = "out") {
-    return value_as<toy::Number>(*r.values.at(id).at(port)).value;
+    return value_as<fixtures::Number>(*r.values.at(id).at(port)).value;
   }
   Registry reg;
   fs::path dir;
@@ -61,7 +61,7 @@ TEST_F(Exec, SecondRunIsAllHits) {
   EXPECT_DOUBLE_EQ(number(r1, "c"), 60.0);
   auto r2 = run(g, cache);
   for (const auto& n : r2.nodes) EXPECT_EQ(n.status, NodeStatus::Hit) << n.id;
-  EXPECT_EQ(toy::runs("scale"), 2);  // only the first run computed
+  EXPECT_EQ(fixtures::runs("scale"), 2);  // only the first run computed
   // Metrics are always loaded for the report, and equal the computed ones.
   EXPECT_EQ(value_as<Metrics>(*r2.values.at("m").at("metrics")).data["value"], 60.0);
 }
@@ -157,7 +157,7 @@ TEST_F(Exec, DamagedEntriesAreReportedDiscardedAndRecomputed) {
   EXPECT_FALSE(cache.load(keys.at("b"), reg, &warning));
   EXPECT_NE(warning.find("damaged"), std::string::npos) << warning;
   EXPECT_FALSE(fs::exists(pb));  // discarded
-  toy::reset_runs();
+  fixtures::reset_runs();
   auto again = run(g, cache);
   EXPECT_EQ(again.node("b")->status, NodeStatus::Miss);
   EXPECT_EQ(again.node("c")->status, NodeStatus::Miss);  // garbage detected by the checksum on load
@@ -202,7 +202,7 @@ TEST_F(Exec, TargetsRunOnlyWhatTheyNeed) {
   auto r = run(load(kChain), cache, o);
   EXPECT_EQ(r.nodes.size(), 2u);  // a and b
   EXPECT_DOUBLE_EQ(number(r, "b"), 6.0);
-  EXPECT_EQ(toy::runs("measure"), 0);
+  EXPECT_EQ(fixtures::runs("measure"), 0);
 }
 
 TEST_F(Exec, DisabledCacheAlwaysComputes) {
@@ -323,8 +323,8 @@ sweep:
   EXPECT_EQ(res.rows[5]["s.factor"], 3.0);
   EXPECT_EQ(res.rows[5]["inputs.f"], "two.txt");
   EXPECT_EQ(res.rows[5]["m.metrics.value"], 6.0);
-  EXPECT_EQ(toy::runs("file-bytes"), 2);  // once per input
-  EXPECT_EQ(toy::runs("scale"), 6);
+  EXPECT_EQ(fixtures::runs("file-bytes"), 2);  // once per input
+  EXPECT_EQ(fixtures::runs("scale"), 6);
   for (const auto& [id, miss, hit] : res.node_counts)
     if (id == "n") {
       EXPECT_EQ(miss, 2);

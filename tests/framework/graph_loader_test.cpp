@@ -15,7 +15,7 @@ namespace {
 class GraphLoader : public ::testing::Test {
  protected:
   void SetUp() override {
-    toy::register_toy(reg);
+    fixtures::register_toy(reg);
     dir = fs::temp_directory_path() / ("patina_loader_" + std::to_string(::getpid()));
     fs::create_directories(dir);
     std::ofstream(dir / "data.txt") << "hello";

@@ -36,7 +36,7 @@ struct Soup {
 };
 
 Soup bunny() {
-  const TriMesh m = test::load_mesh_for_test(test::data_path("bunny_small.obj"));
+  const TriMesh m = fixtures::load_with_openmesh(fixtures::data_path("bunny_small.obj"));
   Soup s;
   for (auto vh : m.mesh.vertices()) s.points.push_back(m.mesh.point(vh));
   for (auto fh : m.mesh.faces()) {
@@ -192,7 +192,7 @@ class DamagedScan : public ::testing::TestWithParam<Damage> {};
 
 TEST_P(DamagedScan, RepairsAreListedAndEveryRegionPassesUpToQuads) {
   const Damage d = GetParam();
-  const fs::path tmp = patina::testing::temp_dir(std::string("damaged_") + d.name);
+  const fs::path tmp = patina::fixtures::temp_dir(std::string("damaged_") + d.name);
   const Soup clean = bunny(), s = damaged(d);
   LoadMeshOptions o;
   o.repair = true;
@@ -214,10 +214,10 @@ TEST_P(DamagedScan, RepairsAreListedAndEveryRegionPassesUpToQuads) {
   const CleanupResult r = cleanup(m, ps, &c, cp);
   EXPECT_EQ(r.failing, 0) << r.report().data["failures"].dump();
   const Partition& q = r.partition;
-  const auto rules = test::rules_of(cp);
-  for (const auto& f : {test::check_labels(m, q), test::check_connected(m, q, &c),
-                        test::check_no_constraint_crossing(m, q, &c), test::check_R1(m, q, rules),
-                        test::check_R2(m, q), test::check_R3(m, q, &c, rules)})
+  const auto rules = fixtures::rules_of(cp);
+  for (const auto& f : {fixtures::check_labels(m, q), fixtures::check_connected(m, q, &c),
+                        fixtures::check_no_constraint_crossing(m, q, &c), fixtures::check_R1(m, q, rules),
+                        fixtures::check_R2(m, q), fixtures::check_R3(m, q, &c, rules)})
     EXPECT_TRUE(f.empty()) << d.name << ": " << f.size() << " failures, first: " << f.front();
   const PolyMesh coarse = extract_coarse_mesh(m, q, &c);
   EXPECT_EQ(check_polymesh(coarse), "");
@@ -238,7 +238,7 @@ INSTANTIATE_TEST_SUITE_P(ZooClasses, DamagedScan, ::testing::ValuesIn(kDamages),
 // a scan with holes stored inside out still encloses a volume: it is turned outward; a flat
 // sheet has none, so its majority winding stays (here: all its faces, reversed or not)
 TEST(DamagedScan, AnOpenScanStoredInsideOutIsTurnedOutwardASheetKeepsItsWinding) {
-  const fs::path tmp = patina::testing::temp_dir("damaged_open_flipped");
+  const fs::path tmp = patina::fixtures::temp_dir("damaged_open_flipped");
   Soup s = bunny();
   std::mt19937_64 rng(17);
   holes(s, rng);
@@ -262,7 +262,7 @@ TEST(DamagedScan, AnOpenScanStoredInsideOutIsTurnedOutwardASheetKeepsItsWinding)
 }
 
 TEST(DamagedScan, NonFiniteCoordinatesAreRefusedWithThePlaceAndTheFix) {
-  const fs::path tmp = patina::testing::temp_dir("damaged_nan");
+  const fs::path tmp = patina::fixtures::temp_dir("damaged_nan");
   Soup s = bunny();
   s.points[7][1] = std::nan("");
   LoadMeshOptions o;
@@ -279,24 +279,24 @@ TEST(DamagedScan, NonFiniteCoordinatesAreRefusedWithThePlaceAndTheFix) {
 }
 
 TEST(DamagedScan, ShapeGraphAsShippedTakesEveryDamageAndListsTheRepairs) {
-  const fs::path tmp = patina::testing::temp_dir("damaged_graph");
+  const fs::path tmp = patina::fixtures::temp_dir("damaged_graph");
   Soup s = bunny();
   std::mt19937_64 rng(17);
   for (const auto& d : kDamages) d.apply(s, rng);
   const std::string mesh = write_obj(s, tmp / "all.obj");
-  auto r = patina::testing::run_patina("run '" + (patina::testing::source_dir() / "graphs/shape.yaml").string() + "' --input mesh='" +
+  auto r = patina::fixtures::run_patina("run '" + (patina::fixtures::source_dir() / "graphs/shape.yaml").string() + "' --input mesh='" +
                                mesh + "' --set metrics.samples=20000 --cache-dir '" + (tmp / "cache").string() +
                                "' --out '" + (tmp / "out").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("all.obj: repair: welded"), std::string::npos) << r.err;  // the run summary
-  const auto j = patina::testing::read_json(tmp / "out/report.json");
+  const auto j = patina::fixtures::read_json(tmp / "out/report.json");
   const auto& rep = j["metrics"]["load.repairs"];
   ASSERT_TRUE(rep.is_object()) << j["metrics"].dump().substr(0, 400);
   EXPECT_TRUE(rep["repair"].get<bool>());
   for (const char* k : {"vertices_welded", "degenerate_faces_dropped", "faces_flipped", "non_manifold_edges_cut",
                         "vertices_split"})
     EXPECT_GT(rep[k].get<int>(), 0) << k << ": " << rep.dump();
-  EXPECT_NE(patina::testing::read_text(tmp / "out/report.md").find("load.repairs"), std::string::npos);
+  EXPECT_NE(patina::fixtures::read_text(tmp / "out/report.md").find("load.repairs"), std::string::npos);
   EXPECT_EQ(j["metrics"]["clean.report"]["failing"].get<int>(), 0);
 }
 

@@ -19,7 +19,7 @@
 #include "framework/cache.h"
 #include "tests/fixtures/cli.h"
 
-using namespace patina::testing;
+using namespace patina::fixtures;
 namespace fs = std::filesystem;
 
 namespace {

@@ -8,7 +8,7 @@
 #include "nodes/io/image_io.h"
 #include "tests/fixtures/cli.h"
 
-using namespace patina::testing;
+using namespace patina::fixtures;
 namespace fs = std::filesystem;
 
 namespace {

@@ -14,7 +14,7 @@
 
 #include "tests/fixtures/cli.h"
 
-using namespace patina::testing;
+using namespace patina::fixtures;
 namespace fs = std::filesystem;
 
 namespace {

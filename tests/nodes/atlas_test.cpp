@@ -16,7 +16,7 @@
 #include "tests/nodes/atlas_testing.h"
 
 using namespace patina;
-using namespace patina::testing;
+using namespace patina::fixtures;
 
 namespace {
 

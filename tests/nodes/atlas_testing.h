@@ -9,10 +9,9 @@
 #include "nodes/paint/atlas.h"
 #include "nodes/paint/chart_flatten.h"
 #include "nodes/io/image_io.h"
+#include "tests/fixtures/meshes.h"
 
-namespace patina::testing {
-
-inline std::string data_path(const std::string& name) { return std::string(PATINA_SOURCE_DIR) + "/data/" + name; }
+namespace patina::fixtures {
 
 inline TriMesh load_obj(const std::string& path, const std::string& texture = "") {
   std::ifstream in(path);
@@ -114,4 +113,4 @@ inline void sample_through(const std::vector<Vec2>& uvs, const Image& img, const
   rgb[0] = c[0], rgb[1] = c[1], rgb[2] = c[2];
 }
 
-}  // namespace patina::testing
+}  // namespace patina::fixtures

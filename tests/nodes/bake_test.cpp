@@ -3,32 +3,13 @@
 #include <cmath>
 
 #include "nodes/paint/bake.h"
+#include "tests/fixtures/meshes.h"
 #include "tests/nodes/atlas_testing.h"
 
 using namespace patina;
-using namespace patina::testing;
+using namespace patina::fixtures;
 
 namespace {
-
-// A bumpy height field z = f(x, y) over [0,1]^2, n x n quads.
-TriMesh grid(int n) {
-  TriMesh t;
-  std::vector<OMesh::VertexHandle> vh;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) {
-      double x = double(i) / n, y = double(j) / n;
-      vh.push_back(t.mesh.add_vertex(Vec3(x, y, 0.05 * std::sin(3 * x) * std::cos(2 * y))));
-    }
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      auto a = vh[j * (n + 1) + i], b = vh[j * (n + 1) + i + 1], c = vh[(j + 1) * (n + 1) + i + 1],
-           d = vh[(j + 1) * (n + 1) + i];
-      t.mesh.add_face(a, b, c);
-      t.mesh.add_face(a, c, d);
-    }
-  t.mesh.update_face_normals();
-  return t;
-}
 
 Partition one_region(const TriMesh& t) {
   Partition p;
@@ -40,7 +21,7 @@ Partition one_region(const TriMesh& t) {
 }  // namespace
 
 TEST(Bake, VertexColorsLinearFieldIsReproduced) {
-  TriMesh t = grid(8);
+  TriMesh t = bumpy_grid(8);
   for (auto v : t.mesh.vertices()) {
     auto q = t.mesh.point(v);
     t.vertex_colors.push_back(Vec3(q[0], q[1], 0.5));
@@ -64,7 +45,7 @@ TEST(Bake, VertexColorsLinearFieldIsReproduced) {
 }
 
 TEST(Bake, TextureThroughUvsAndGutterDilation) {
-  TriMesh t = grid(10);
+  TriMesh t = bumpy_grid(10);
   // source texture: a smooth color field, source UVs = (x, y)
   Image tex;
   tex.width = tex.height = 64;
@@ -120,7 +101,7 @@ TEST(Bake, TextureThroughUvsAndGutterDilation) {
 }
 
 TEST(Bake, RejectsMissingSource) {
-  TriMesh t = grid(2);
+  TriMesh t = bumpy_grid(2);
   t.source_name = "plain.obj";
   AtlasParams p;
   p.width = p.height = 32;

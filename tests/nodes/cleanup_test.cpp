@@ -12,7 +12,7 @@
 #include "tests/fixtures/partition_checks.h"
 
 using namespace patina;
-using namespace patina::test;
+using namespace patina::fixtures;
 
 namespace {
 Partition uniform(const TriMesh& m, std::vector<int> labels) {
@@ -33,7 +33,7 @@ std::set<int> flagged(const std::vector<std::string>& fails) {
 }  // namespace
 
 TEST(Cleanup, FlatQuadrantsPassUnchanged) {
-  TriMesh m = grid_for_test(8);
+  TriMesh m = flat_grid(8, 8, 8);
   std::vector<int> lab(m.num_faces());
   for (int f = 0; f < int(m.num_faces()); ++f) {
     const Vec3 c = m.mesh.calc_face_centroid(OMesh::FaceHandle(f));
@@ -86,7 +86,7 @@ int teeth(const TriMesh& m, const std::vector<int>& lab, double min_bend_deg = 0
 }  // namespace
 
 TEST(Cleanup, SmoothBordersMovesTeethAcross) {
-  TriMesh m = grid_for_test(8);
+  TriMesh m = flat_grid(8, 8, 8);
   std::vector<int> quadrants(m.num_faces());
   for (int f = 0; f < int(m.num_faces()); ++f) {
     const Vec3 c = m.mesh.calc_face_centroid(OMesh::FaceHandle(f));
@@ -123,7 +123,7 @@ TEST(Cleanup, SmoothBordersMovesTeethAcross) {
 }
 
 TEST(Cleanup, SmoothBordersKeepsTheInvariantsOnAScan) {
-  TriMesh m = load_mesh_for_test(data_path("demosthenes_lowres.obj"));
+  TriMesh m = load_with_openmesh(data_path("demosthenes_lowres.obj"));
   Partition pn = normal_cvt(m, smoothed_normals_for_test(m), nullptr);
   Partition ps = spatial_cvt(m, sample_regions(m, pn, nullptr), pn, nullptr);
   CleanupParams p0, p1, p2;
@@ -142,7 +142,7 @@ TEST(Cleanup, SmoothBordersKeepsTheInvariantsOnAScan) {
 }
 
 TEST(Cleanup, BentTeethMoveAcrossAndEveryRegionStillPasses) {
-  TriMesh m = load_mesh_for_test(data_path("demosthenes_lowres.obj"));
+  TriMesh m = load_with_openmesh(data_path("demosthenes_lowres.obj"));
   Partition pn = normal_cvt(m, smoothed_normals_for_test(m), nullptr);
   Partition ps = spatial_cvt(m, sample_regions(m, pn, nullptr), pn, nullptr);
   CleanupParams off, on1, on2;
@@ -168,7 +168,7 @@ TEST(Cleanup, BentTeethMoveAcrossAndEveryRegionStillPasses) {
 }
 
 TEST(Cleanup, AnnulusAndSinglePolygonRegionsAreSplit) {
-  TriMesh m = grid_for_test(9);
+  TriMesh m = flat_grid(9, 9, 9);
   std::vector<int> lab(m.num_faces());
   for (int f = 0; f < int(m.num_faces()); ++f) {
     const Vec3 c = m.mesh.calc_face_centroid(OMesh::FaceHandle(f));
@@ -188,7 +188,7 @@ TEST(Cleanup, AnnulusAndSinglePolygonRegionsAreSplit) {
 }
 
 TEST(Cleanup, BunnySmallNeverPassesSilently) {
-  TriMesh m = load_mesh_for_test(data_path("bunny_small.obj"));
+  TriMesh m = load_with_openmesh(data_path("bunny_small.obj"));
   Partition pn = normal_cvt(m, smoothed_normals_for_test(m), nullptr);
   Partition ps = spatial_cvt(m, sample_regions(m, pn, nullptr), pn, nullptr);
   CleanupParams p1, p2;
@@ -216,7 +216,7 @@ TEST(Cleanup, BunnySmallNeverPassesSilently) {
 
 TEST(Cleanup, MergeBackJoinsOverSplitRegions) {
   // a flat 12 x 12 grid cut into 36 blocks of 2 x 2 squares: every block passes, unions do too
-  TriMesh m = grid_for_test(12);
+  TriMesh m = flat_grid(12, 12, 12);
   std::vector<int> lab(m.num_faces());
   for (int f = 0; f < int(m.num_faces()); ++f) {
     const Vec3 c = m.mesh.calc_face_centroid(OMesh::FaceHandle(f));
@@ -251,7 +251,7 @@ TEST(Cleanup, MergeBackJoinsOverSplitRegions) {
 TEST(Cleanup, PlaneToleranceInMeanEdgesMatchesTheChecker) {
   // a 4 x 4 grid whose middle vertex is raised by 0.8: half the height range (0.4) is above
   // 5 % of the box diagonal but below half a mean edge length
-  TriMesh m = grid_for_test(4);
+  TriMesh m = flat_grid(4, 4, 4);
   m.mesh.set_point(OMesh::VertexHandle(2 * 5 + 2), Vec3(2, 2, 0.8));
   m.mesh.update_face_normals();
   const Partition one = uniform(m, std::vector<int>(m.num_faces(), 0));
@@ -266,7 +266,7 @@ TEST(Cleanup, PlaneToleranceInMeanEdgesMatchesTheChecker) {
 }
 
 TEST(Cleanup, RejectsBadParameters) {
-  TriMesh m = grid_for_test(2);
+  TriMesh m = flat_grid(2, 2, 2);
   Partition p = uniform(m, std::vector<int>(m.num_faces(), 0));
   auto rejected = [&](const CleanupParams& bad, const std::string& names) {
     try {
@@ -301,7 +301,7 @@ TEST(Cleanup, RejectsBadParameters) {
 // R4: no region of the result has more area per M_H0 quad than max_quad_area_ratio x the
 // median over the input regions; without the rule the same partition has such regions.
 TEST(Cleanup, SizeRuleBoundsTheAreaPerM_H0Quad) {
-  TriMesh m = load_mesh_for_test(data_path("bunny_small.obj"));
+  TriMesh m = load_with_openmesh(data_path("bunny_small.obj"));
   Partition pn = normal_cvt(m, smoothed_normals_for_test(m), nullptr);
   Partition ps = spatial_cvt(m, sample_regions(m, pn, nullptr), pn, nullptr);
   auto quads_of = [](int k) { return k % 2 == 0 ? 2 * (k - 2) : 2 * k - 3; };
@@ -350,18 +350,18 @@ TEST(CleanupRules, EnclosedTwoCornerTriangleIsJudgedOnExtractsPolygon) {
     c.edges.push_back({std::min(a, b), std::max(a, b), patina::Constraints::Tag::User});
   std::sort(c.edges.begin(), c.edges.end(),
             [](const auto& x, const auto& y) { return std::pair{x.v0, x.v1} < std::pair{y.v0, y.v1}; });
-  patina::test::RegionRules rules;
+  patina::fixtures::RegionRules rules;
   auto mentions_t = [](const std::vector<std::string>& fails) {
     for (const auto& f : fails)
       if (f.rfind("region 0:", 0) == 0) return true;
     return false;
   };
-  const auto without = patina::test::check_R3(m, p, nullptr, rules);
+  const auto without = patina::fixtures::check_R3(m, p, nullptr, rules);
   ASSERT_TRUE(mentions_t(without)) << "T has two corners and free edges: it must fail";
   bool two_corners = false;
   for (const auto& f : without) two_corners |= f == "region 0: R3 only 2 corners";
   EXPECT_TRUE(two_corners);
-  const auto with = patina::test::check_R3(m, p, &c, rules);
+  const auto with = patina::fixtures::check_R3(m, p, &c, rules);
   EXPECT_FALSE(mentions_t(with)) << (with.empty() ? "" : with.front());
 }
 
@@ -369,7 +369,7 @@ TEST(CleanupRules, EnclosedTwoCornerTriangleIsJudgedOnExtractsPolygon) {
 // both are dissolved into single faces and regrown into regions that pass, and the rest of the
 // partition (two regions that pass) is left as it is.
 TEST(Cleanup, LastResortDissolvesAndRegrowsWhatTheRoundsLeftFailing) {
-  TriMesh m = grid_for_test(12);
+  TriMesh m = flat_grid(12, 12, 12);
   std::vector<int> lab(m.num_faces());
   for (int f = 0; f < int(m.num_faces()); ++f) {
     const Vec3 c = m.mesh.calc_face_centroid(OMesh::FaceHandle(f));

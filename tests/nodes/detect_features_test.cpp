@@ -7,10 +7,10 @@
 #include "tests/fixtures/partition_checks.h"
 
 using namespace patina;
-using namespace patina::test;
+using namespace patina::fixtures;
 
 TEST(DetectFeatures, CubeHasTwelveSharpEdgesInThreeLoopsOrCurves) {
-  TriMesh m = cube_for_test();
+  TriMesh m = unit_cube();
   Constraints c = detect_features(m, nullptr);
   EXPECT_EQ(c.edges.size(), 12u);  // the 6 face diagonals are flat
   for (const auto& e : c.edges) {
@@ -24,7 +24,7 @@ TEST(DetectFeatures, CubeHasTwelveSharpEdgesInThreeLoopsOrCurves) {
 }
 
 TEST(DetectFeatures, GridBoundaryAndThreshold) {
-  TriMesh m = grid_for_test(4);
+  TriMesh m = flat_grid(4, 4, 4);
   Constraints c = detect_features(m, nullptr);
   EXPECT_EQ(c.edges.size(), 16u);  // flat: only the boundary
   ASSERT_EQ(c.curves.size(), 1u);  // one closed loop
@@ -35,7 +35,7 @@ TEST(DetectFeatures, GridBoundaryAndThreshold) {
 }
 
 TEST(DetectFeatures, FandiskSharpEdgesMatchTestSideDefinition) {
-  TriMesh m = load_mesh_for_test(data_path("fandisk.obj"));
+  TriMesh m = load_with_openmesh(data_path("fandisk.obj"));
   Constraints c = detect_features(m, nullptr);
   Constraints ref = sharp_edges_for_test(m, 45);
   ASSERT_EQ(c.edges.size(), ref.edges.size());
@@ -47,7 +47,7 @@ TEST(DetectFeatures, FandiskSharpEdgesMatchTestSideDefinition) {
 }
 
 TEST(DetectFeatures, ExtraIsMergedAndRejectedWhenNotAnEdge) {
-  TriMesh m = grid_for_test(4);
+  TriMesh m = flat_grid(4, 4, 4);
   Constraints extra;
   extra.edges.push_back({6, 7, Constraints::Tag::User});
   Constraints c = detect_features(m, &extra);
@@ -62,7 +62,7 @@ TEST(DetectFeatures, ExtraIsMergedAndRejectedWhenNotAnEdge) {
 }
 
 TEST(LoadConstraints, VertexAndPointCurves) {
-  TriMesh m = grid_for_test(4);  // vertex id = 5 y + x
+  TriMesh m = flat_grid(4, 4, 4);  // vertex id = 5 y + x
   Constraints c = parse_constraints(m, R"({"curves": [{"vertices": [0, 2]}, {"points": [[4, 0, 0.1], [4, 4, 0]]}]})", "t.json");
   // 0 -> 2 along y = 0: 2 edges; (4,0) -> (4,4): 4 edges
   EXPECT_EQ(c.edges.size(), 6u);
@@ -73,7 +73,7 @@ TEST(LoadConstraints, VertexAndPointCurves) {
 }
 
 TEST(LoadConstraints, RejectsBadFiles) {
-  TriMesh m = grid_for_test(2);
+  TriMesh m = flat_grid(2, 2, 2);
   auto msg = [&](const std::string& text) {
     try {
       parse_constraints(m, text, "c.json");

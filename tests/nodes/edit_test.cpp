@@ -19,7 +19,7 @@ namespace patina {
 namespace {
 
 MultiresSurface sphere_surface(int levels) {
-  auto d = testing::cube_sphere(12, 0.08);
+  auto d = fixtures::cube_sphere(12, 0.08);
   ResampleParams p;
   p.levels = levels;
   return resample(d.mesh, d.partition, d.coarse, d.quads, p).surface;
@@ -99,7 +99,7 @@ TEST(Edit, SphereFalloffIsSmoothAndZeroOutside) {
     err = std::max(err, (t.levels.back().points[v] - r.surface.levels.back().points[v]).norm());
   EXPECT_LT(err, 1e-12);
   // an outward lift increases the volume
-  EXPECT_GT(testing::volume(r.after), testing::volume(r.before));
+  EXPECT_GT(fixtures::volume(r.after), fixtures::volume(r.before));
 }
 
 TEST(Edit, NoEditIsIdentity) {

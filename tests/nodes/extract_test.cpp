@@ -17,7 +17,7 @@
 #include "tests/fixtures/meshes.h"
 
 using namespace patina;
-using namespace patina::testing;
+using namespace patina::fixtures;
 
 namespace {
 
@@ -78,7 +78,7 @@ std::string error_of(const TriMesh& t, const Partition& p, const Constraints* c 
 }  // namespace
 
 TEST(Extract, CubeByNormalAxisIsACube) {
-  TriMesh t = dom_cube(4);
+  TriMesh t = cube_grid(4);
   Partition p = dom_label_by_normal_axis(t);
   ASSERT_EQ(p.num_regions, 6);
   ExtractStats st;
@@ -100,7 +100,7 @@ TEST(Extract, CubeByNormalAxisIsACube) {
 }
 
 TEST(Extract, FacesFollowInputOrientation) {
-  TriMesh t = dom_cube(2);
+  TriMesh t = cube_grid(2);
   Partition p = dom_label_by_normal_axis(t);
   ExtractStats st;
   PolyMesh m = run(t, p, st);
@@ -116,7 +116,7 @@ TEST(Extract, FacesFollowInputOrientation) {
 }
 
 TEST(Extract, TwoRegionsSharingTwoChains) {
-  TriMesh t = dom_cube(4);
+  TriMesh t = cube_grid(4);
   Partition axis = dom_label_by_normal_axis(t);
   // +x, +y, -x form one U-shaped region sharing two separate chains with -y
   std::vector<int> l;
@@ -146,7 +146,7 @@ TEST(Extract, TwoRegionsSharingTwoChains) {
 }
 
 TEST(Extract, HemispheresGetCornersInserted) {
-  TriMesh t = dom_sphere(3);
+  TriMesh t = icosphere(3);
   std::vector<int> l;
   for (auto fh : t.mesh.faces()) {
     Vec3 c(0, 0, 0);
@@ -163,7 +163,7 @@ TEST(Extract, HemispheresGetCornersInserted) {
 }
 
 TEST(Extract, OpenGridOneRegionBecomesATriangle) {
-  TriMesh t = dom_grid(6);
+  TriMesh t = flat_grid(6, 6);
   Partition p = dom_partition(t, std::vector<int>(t.num_faces(), 0));
   ExtractStats st;
   ExtractParams prm;
@@ -176,7 +176,7 @@ TEST(Extract, OpenGridOneRegionBecomesATriangle) {
 }
 
 TEST(Extract, OpenGridQuadrantsMeetTheBoundary) {
-  TriMesh t = dom_grid(8);
+  TriMesh t = flat_grid(8, 8);
   std::vector<int> l;
   for (auto fh : t.mesh.faces()) {
     Vec3 c(0, 0, 0);
@@ -194,14 +194,14 @@ TEST(Extract, OpenGridQuadrantsMeetTheBoundary) {
 }
 
 TEST(Extract, SphereByGridCells) {
-  TriMesh t = dom_sphere(4);
+  TriMesh t = icosphere(4);
   Partition p = dom_label_by_grid(t, 3);
   ExtractStats st;
   run(t, p, st);
 }
 
 TEST(Extract, ConstraintsMakeSharpEdgesAndCorners) {
-  TriMesh t = dom_grid(8);
+  TriMesh t = flat_grid(8, 8);
   // region 0 = lower-left quarter, the rest region 1: an L-shaped boundary
   std::vector<int> l;
   for (auto fh : t.mesh.faces()) {
@@ -239,7 +239,7 @@ TEST(Extract, ConstraintsMakeSharpEdgesAndCorners) {
 }
 
 TEST(Extract, ConstraintOnPartOfAChainSplitsIt) {
-  TriMesh t = dom_cube(4);
+  TriMesh t = cube_grid(4);
   Partition p = dom_label_by_normal_axis(t);
   // one input edge of the cube edge x = 1, y = 1 (z from -1 to -0.5)
   Constraints c;
@@ -318,7 +318,7 @@ TEST(Extract, LongEdgesAreSplitAtTheirMidpoints) {
 }
 
 TEST(Extract, RejectsBadPartitions) {
-  TriMesh t = dom_cube(4);
+  TriMesh t = cube_grid(4);
   Partition p = dom_label_by_normal_axis(t);
   {
     Partition q = p;

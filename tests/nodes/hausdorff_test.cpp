@@ -10,68 +10,26 @@
 #include <gtest/gtest.h>
 
 #include "framework/errors.h"
+#include "tests/fixtures/meshes.h"
 
 using namespace patina;
 
 namespace {
 
-// Icosphere of radius r: icosahedron, each face split 1-to-4 `levels` times, projected.
-TriangleSoup icosphere(int levels, double r = 1.0) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  TriangleSoup s;
-  s.points = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-              {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  s.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (auto& p : s.points) p = p.normalized();
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<int, int>, int> mid;
-    auto midpoint = [&](int a, int b) {
-      auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      s.points.push_back(((s.points[a] + s.points[b]) * 0.5).normalized());
-      const int id = static_cast<int>(s.points.size()) - 1;
-      mid[key] = id;
-      return id;
-    };
-    std::vector<std::array<int, 3>> next;
-    for (const auto& f : s.triangles) {
-      const int a = midpoint(f[0], f[1]), b = midpoint(f[1], f[2]), c = midpoint(f[2], f[0]);
-      next.push_back({f[0], a, c});
-      next.push_back({f[1], b, a});
-      next.push_back({f[2], c, b});
-      next.push_back({a, b, c});
-    }
-    s.triangles = next;
-  }
-  for (auto& p : s.points) p *= r;
-  return s;
-}
+// the fixtures' shapes as soups (vertex and triangle order kept)
+TriangleSoup icosphere(int levels, double r = 1.0) { return soup_from_mesh(fixtures::icosphere(levels, r).mesh); }
 
-// n x n grid of the unit square at height z (2 n^2 triangles)
+// fixtures::flat_grid(n, n) at height z, each vertex's z moved by jitter * U(-1, 1)
 TriangleSoup grid(int n, double z, double jitter = 0, std::uint64_t seed = 1) {
-  TriangleSoup s;
+  TriangleSoup s = soup_from_mesh(fixtures::flat_grid(n, n).mesh);
   std::mt19937_64 g(seed);
   std::uniform_real_distribution<double> u(-1, 1);
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) s.points.push_back({double(i) / n, double(j) / n, z + jitter * u(g)});
-  auto id = [n](int i, int j) { return j * (n + 1) + i; };
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      s.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      s.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
+  for (auto& p : s.points) p[2] = z + jitter * u(g);
   return s;
 }
 
 TriangleSoup load(const std::string& name) {
-  OMesh m;
-  const std::string path = std::string(PATINA_SOURCE_DIR) + "/data/" + name;
-  if (!OpenMesh::IO::read_mesh(m, path)) throw std::runtime_error("cannot read " + path);
-  return soup_from_mesh(m);
+  return soup_from_mesh(fixtures::load_with_openmesh(fixtures::data_path(name)).mesh);
 }
 
 double brute_force_distance(const Vec3& p, const TriangleSoup& s) {

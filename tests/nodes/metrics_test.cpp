@@ -19,6 +19,7 @@
 #include "nodes/metrics/mesh_measures.h"
 #include "nodes/metrics/shape_number.h"
 #include "nodes/register.h"
+#include "tests/fixtures/meshes.h"
 
 using namespace patina;
 using nlohmann::json;
@@ -66,16 +67,10 @@ MultiresSurface cube_surface() {
   return m;
 }
 
+// fixtures::flat_grid(n, n) at height z
 TriangleSoup plane(int n, double z) {
-  TriangleSoup s;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) s.points.push_back({double(i) / n, double(j) / n, z});
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      const int a = j * (n + 1) + i;
-      s.triangles.push_back({a, a + 1, a + n + 2});
-      s.triangles.push_back({a, a + n + 2, a + n + 1});
-    }
+  TriangleSoup s = soup_from_mesh(fixtures::flat_grid(n, n).mesh);
+  for (auto& p : s.points) p[2] = z;
   return s;
 }
 

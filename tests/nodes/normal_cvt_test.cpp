@@ -7,7 +7,7 @@
 #include "tests/fixtures/partition_checks.h"
 
 using namespace patina;
-using namespace patina::test;
+using namespace patina::fixtures;
 
 TEST(NormalCvt, CubeDirectionsAreUnitAndDistinct) {
   auto d = cube_directions26();
@@ -21,7 +21,7 @@ TEST(NormalCvt, CubeDirectionsAreUnitAndDistinct) {
 }
 
 TEST(NormalCvt, CubeGivesSixRegions) {
-  TriMesh m = cube_for_test();
+  TriMesh m = unit_cube();
   FaceField n;
   for (int f = 0; f < 12; ++f) n.values.push_back(m.mesh.normal(OMesh::FaceHandle(f)));
   NormalCvtParams p;
@@ -39,7 +39,7 @@ TEST(NormalCvt, CubeGivesSixRegions) {
 }
 
 TEST(NormalCvt, BunnySmallInvariantsAndThreads) {
-  TriMesh m = load_mesh_for_test(data_path("bunny_small.obj"));
+  TriMesh m = load_with_openmesh(data_path("bunny_small.obj"));
   FaceField n = smoothed_normals_for_test(m);
   NormalCvtParams p1, p2;
   p1.threads = 1;
@@ -55,7 +55,7 @@ TEST(NormalCvt, BunnySmallInvariantsAndThreads) {
 }
 
 TEST(NormalCvt, ConstraintsAreClipBoundaries) {
-  TriMesh m = grid_for_test(8);
+  TriMesh m = flat_grid(8, 8, 8);
   FaceField n;
   n.values.assign(m.num_faces(), Vec3(0, 0, 1));
   Constraints c;  // the line x = 4 across the grid
@@ -70,7 +70,7 @@ TEST(NormalCvt, ConstraintsAreClipBoundaries) {
 }
 
 TEST(NormalCvt, DanglingConstraintIsNotCrossed) {
-  TriMesh m = grid_for_test(8);
+  TriMesh m = flat_grid(8, 8, 8);
   FaceField n;
   n.values.assign(m.num_faces(), Vec3(0, 0, 1));
   Constraints c;  // x = 4 from y = 0 to y = 5: the faces connect around its end
@@ -85,7 +85,7 @@ TEST(NormalCvt, DanglingConstraintIsNotCrossed) {
 }
 
 TEST(NormalCvt, RejectsBadInput) {
-  TriMesh m = cube_for_test();
+  TriMesh m = unit_cube();
   FaceField n;
   n.values.assign(5, Vec3(0, 0, 1));
   try {

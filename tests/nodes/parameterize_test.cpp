@@ -10,7 +10,7 @@
 namespace patina {
 namespace {
 
-using testing::cube_sphere;
+using fixtures::cube_sphere;
 
 double signed_area(const RegionChart& ch, const std::array<int, 3>& t) {
   const Vec2 a = ch.uv[t[0]], b = ch.uv[t[1]], c = ch.uv[t[2]];
@@ -191,7 +191,7 @@ TEST(Parameterize, LocatorFindsTheTriangleOfEveryVertex) {
 }
 
 TEST(Parameterize, OpenBustAsOneRegion) {
-  auto d = testing::single_region(testing::load_obj("demosthenes_lowres.obj"));
+  auto d = fixtures::single_region(fixtures::load_with_openmesh(fixtures::data_path("demosthenes_lowres.obj")));
   auto charts = parameterize(d.mesh, d.partition, d.coarse);
   ASSERT_EQ(charts.size(), 1u);
   expect_bijective(charts[0]);

@@ -18,7 +18,7 @@
 #include "tests/fixtures/meshes.h"
 
 using namespace patina;
-using namespace patina::testing;
+using namespace patina::fixtures;
 
 namespace {
 
@@ -130,7 +130,7 @@ PolyMesh polygon(int n) {
 }  // namespace
 
 TEST(Quadrangulate, CubeGives24Quads) {
-  TriMesh t = dom_cube(4);
+  TriMesh t = cube_grid(4);
   PolyMesh c = extract_coarse_mesh(t, dom_label_by_normal_axis(t));
   QuadMesh q = quadrangulate(c);
   expect_valid(c, q, true);
@@ -275,7 +275,7 @@ TEST(Quadrangulate, DeepManySidedFacesGetARing) {
 }
 
 TEST(Quadrangulate, SharpEdgesBecomeCreases) {
-  TriMesh t = dom_cube(4);
+  TriMesh t = cube_grid(4);
   Partition p = dom_label_by_normal_axis(t);
   PolyMesh c = extract_coarse_mesh(t, p);
   for (auto& e : c.edges) e.sharp = true;
@@ -292,7 +292,7 @@ TEST(Quadrangulate, SharpEdgesBecomeCreases) {
 }
 
 TEST(Quadrangulate, OpenMeshKeepsItsBoundary) {
-  TriMesh t = dom_grid(8);
+  TriMesh t = flat_grid(8, 8);
   std::vector<int> l;
   for (auto fh : t.mesh.faces()) {
     Vec3 m(0, 0, 0);
@@ -334,7 +334,7 @@ TEST(Quadrangulate, RejectsBrokenCoarseMesh) {
 
 // a struct handed to the kernels directly meets the catalogue's bounds
 TEST(Quadrangulate, RejectsParametersOutsideTheirRange) {
-  TriMesh t = dom_cube(4);
+  TriMesh t = cube_grid(4);
   const Partition part = dom_label_by_normal_axis(t);
   auto message = [](auto&& f) {
     try {
@@ -362,7 +362,7 @@ TEST(Quadrangulate, RejectsParametersOutsideTheirRange) {
 }
 
 TEST(Quadrangulate, SerializationRoundTrip) {
-  TriMesh t = dom_cube(3);
+  TriMesh t = cube_grid(3);
   PolyMesh c = extract_coarse_mesh(t, dom_label_by_normal_axis(t));
   QuadMesh q = quadrangulate(c);
   BinaryWriter w;
@@ -384,7 +384,7 @@ TEST(Quadrangulate, SerializationRoundTrip) {
 }
 
 TEST(Quadrangulate, Exporters) {
-  TriMesh t = dom_cube(3);
+  TriMesh t = cube_grid(3);
   PolyMesh c = extract_coarse_mesh(t, dom_label_by_normal_axis(t));
   QuadMesh q = quadrangulate(c);
   const std::string dir = ::testing::TempDir();
@@ -393,7 +393,7 @@ TEST(Quadrangulate, Exporters) {
   export_chains_obj(c, dir + "/chains.obj");
   export_quadmesh_obj(q, dir + "/mh0.obj");
   export_quadmesh_ply(q, dir + "/mh0.ply");
-  TriMesh back = dom_load(dir + "/mh0.obj");  // OpenMesh triangulates the quads on read
+  TriMesh back = load_with_openmesh(dir + "/mh0.obj");  // OpenMesh triangulates the quads on read
   EXPECT_EQ(back.mesh.n_vertices(), q.points.size());
   std::ifstream f(dir + "/mb.obj");
   std::string line;

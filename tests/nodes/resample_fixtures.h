@@ -25,17 +25,9 @@
 #include "nodes/segmentation/smooth_normals.h"
 #include "nodes/segmentation/spatial_cvt.h"
 #include "nodes/geometry/types.h"
+#include "tests/fixtures/meshes.h"
 
-namespace patina::testing {
-
-inline TriMesh trimesh_from(const std::vector<Vec3>& pts, const std::vector<std::array<int, 3>>& tris) {
-  TriMesh t;
-  for (const auto& p : pts) t.mesh.add_vertex(p);
-  for (const auto& f : tris)
-    t.mesh.add_face(OMesh::VertexHandle(f[0]), OMesh::VertexHandle(f[1]), OMesh::VertexHandle(f[2]));
-  t.mesh.update_face_normals();
-  return t;
-}
+namespace patina::fixtures {
 
 struct Domain {
   TriMesh mesh;
@@ -131,7 +123,7 @@ inline Domain cube_sphere(int n, double bump, bool colors = false) {
         d.partition.labels.push_back(f);
         d.partition.labels.push_back(f);
       }
-  d.mesh = trimesh_from(pts, tris);
+  d.mesh = from_arrays(pts, tris);
   d.mesh.source_name = "cube_sphere";
   if (colors)
     for (const auto& p : pts) d.mesh.vertex_colors.push_back(Vec3(0.5 + 0.4 * p[0], 0.5 + 0.4 * p[1], 0.5 + 0.4 * p[2]));
@@ -170,15 +162,6 @@ inline Domain cube_sphere(int n, double bump, bool colors = false) {
   }
   d.quads = quads_from_coarse(d.coarse);
   return d;
-}
-
-inline TriMesh load_obj(const std::string& name) {
-  TriMesh t;
-  const std::string path = std::string(PATINA_SOURCE_DIR) + "/data/" + name;
-  if (!OpenMesh::IO::read_mesh(t.mesh, path)) throw std::runtime_error("cannot read " + path);
-  t.mesh.update_face_normals();
-  t.source_name = name;
-  return t;
 }
 
 // an open disk-like mesh as one region with 4 corners at equal arc length on its boundary
@@ -262,4 +245,4 @@ inline double volume(const TriMesh& t) {
   return v;
 }
 
-}  // namespace patina::testing
+}  // namespace patina::fixtures

@@ -52,14 +52,14 @@ HausdorffResult finest_hausdorff(const TriangleSoup& input, const MultiresSurfac
 
 TEST(ResampleScans, FandiskSharpEdgesStaySharp) {
   // fandisk's shallow creases are 20-25 deg; its smooth parts stay below 15
-  const auto& d = testing::shape_domain("fandisk.obj", 20);
+  const auto& d = fixtures::shape_domain("fandisk.obj", 20);
   const TriMesh& mesh = d.mesh;
   const Constraints& features = d.features;
   const PolyMesh& coarse = d.coarse;
   const QuadMesh& quads = d.quads;
   ResampleParams p;
   p.levels = 4;
-  const auto r = testing::resample_domain(d, p);
+  const auto r = fixtures::resample_domain(d, p);
   const auto& fin = r.surface.levels.back();
   const CatmarkHierarchy h = CatmarkHierarchy::from_quads(int(quads.points.size()), quads.faces, quads.creases, 4);
   const auto fine_creases = h.creases(3);
@@ -106,11 +106,11 @@ TEST(ResampleScans, FandiskSharpEdgesStaySharp) {
 // Hausdorff distance (10^6 samples per direction, the finest level's own triangles) meets the
 // target 0.05 % of the bbox diagonal.
 TEST(ResampleScans, OpenBustKeepsItsBoundaryWithinTheTargetBound) {
-  const auto& d = testing::shape_domain("demosthenes_lowres.obj", 45);
+  const auto& d = fixtures::shape_domain("demosthenes_lowres.obj", 45);
   const TriMesh& mesh = d.mesh;
   ResampleParams p;
   p.levels = 4;
-  const auto r = testing::resample_domain(d, p);
+  const auto r = fixtures::resample_domain(d, p);
   std::vector<std::array<Vec3, 2>> border;
   double border_length = 0;
   for (auto e : mesh.mesh.edges())

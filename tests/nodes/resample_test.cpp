@@ -18,7 +18,7 @@
 namespace patina {
 namespace {
 
-using testing::cube_sphere;
+using fixtures::cube_sphere;
 
 double diag(const TriMesh& t) {
   Vec3 lo(1e300, 1e300, 1e300), hi = -lo;
@@ -60,13 +60,13 @@ TEST(Resample, CubeSphereL4) {
   EXPECT_EQ(r.finest.num_faces(), 24u * 64 * 2);
   const double dg = diag(d.mesh);
   // finest control points lie on the input: every one is within rounding of an input triangle
-  const double d_in = testing::one_sided_distance(r.finest, d.mesh, false);
+  const double d_in = fixtures::one_sided_distance(r.finest, d.mesh, false);
   EXPECT_LT(d_in, 1e-12 * dg);
   // the sampling of the input by the finest level (input vertices to the finest mesh)
-  const double d_out = testing::one_sided_distance(d.mesh, r.finest);
+  const double d_out = fixtures::one_sided_distance(d.mesh, r.finest);
   EXPECT_LT(d_out, 0.003 * dg) << d_out;  // input-resolution limited: 16 x 16 cells per cube face
-  std::printf("cube sphere L=4: input -> finest %.3g %% bbox, volume ratio %.6f\n", 100 * d_out / dg, testing::volume(r.finest) / testing::volume(d.mesh));
-  const double vr = testing::volume(r.finest) / testing::volume(d.mesh);
+  std::printf("cube sphere L=4: input -> finest %.3g %% bbox, volume ratio %.6f\n", 100 * d_out / dg, fixtures::volume(r.finest) / fixtures::volume(d.mesh));
+  const double vr = fixtures::volume(r.finest) / fixtures::volume(d.mesh);
   EXPECT_GT(vr, 0.99);
   EXPECT_LT(vr, 1.01);
   // round trip: synthesis from M_H0 and the details gives the finest level back
@@ -102,13 +102,13 @@ ResampleParams levels3() {
   return p;
 }
 template <class T>
-OptionRuns with_option(const testing::Domain& d, T ResampleParams::*option, T value, ResampleParams p = levels3()) {
-  OptionRuns r{testing::resample_domain(d, p), {}, {}};
+OptionRuns with_option(const fixtures::Domain& d, T ResampleParams::*option, T value, ResampleParams p = levels3()) {
+  OptionRuns r{fixtures::resample_domain(d, p), {}, {}};
   p.*option = value;
   p.threads = 1;
-  r.one = testing::resample_domain(d, p);
+  r.one = fixtures::resample_domain(d, p);
   p.threads = 2;
-  r.two = testing::resample_domain(d, p);
+  r.two = fixtures::resample_domain(d, p);
   return r;
 }
 
@@ -122,7 +122,7 @@ TEST(Resample, RelaxationStaysOnTheInputAndIsDeterministic) {
     for (std::size_t v = 0; v < one.surface.details[l].size(); ++v)
       ASSERT_EQ(one.surface.details[l][v], two.surface.details[l][v]) << l << " " << v;
   }
-  EXPECT_LT(testing::one_sided_distance(one.finest, d.mesh, false), 1e-9 * diag(d.mesh));
+  EXPECT_LT(fixtures::one_sided_distance(one.finest, d.mesh, false), 1e-9 * diag(d.mesh));
   const auto& a = plain.surface.levels.back().points;
   const auto& b = one.surface.levels.back().points;
   int moved = 0;
@@ -151,7 +151,7 @@ TEST(Resample, FinestPointsOnCoarseEdgesLieOnTheChains) {
 }
 
 TEST(Resample, OpenBustKeepsItsBoundary) {
-  auto d = testing::single_region(testing::load_obj("demosthenes_lowres.obj"));
+  auto d = fixtures::single_region(fixtures::load_with_openmesh(fixtures::data_path("demosthenes_lowres.obj")));
   ResampleParams p;
   p.levels = 5;
   auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
@@ -176,8 +176,8 @@ TEST(Resample, OpenBustKeepsItsBoundary) {
     EXPECT_LT(best, 1e-9);
   }
   EXPECT_EQ(nb, 4 * 32);
-  EXPECT_LT(testing::one_sided_distance(fin, d.mesh, false), 1e-9 * diag(d.mesh));
-  std::printf("bust L=5 as one region: input -> finest %.3g %% of the bbox diagonal\n", 100 * testing::one_sided_distance(d.mesh, fin, false) / diag(d.mesh));
+  EXPECT_LT(fixtures::one_sided_distance(fin, d.mesh, false), 1e-9 * diag(d.mesh));
+  std::printf("bust L=5 as one region: input -> finest %.3g %% of the bbox diagonal\n", 100 * fixtures::one_sided_distance(d.mesh, fin, false) / diag(d.mesh));
 }
 
 // A curved open disk as one 16-sided region whose corners crowd one end of the boundary (12
@@ -204,7 +204,7 @@ TriMesh wavy_disk() {
       tris.push_back({a, b, c});
       tris.push_back({a, c, e});
     }
-  return testing::trimesh_from(pts, tris);
+  return fixtures::from_arrays(pts, tris);
 }
 }  // namespace
 
@@ -212,7 +212,7 @@ TEST(Resample, ArcLengthChartPolygonBeatsTheRegularOneOnUnevenSides) {
   std::vector<double> fractions;  // 12 sides of 2 % of the boundary, then 4 of 19 %
   for (int k = 0; k < 12; ++k) fractions.push_back(0.02 * k);
   for (int k = 0; k < 4; ++k) fractions.push_back(0.24 + 0.19 * k);
-  auto d = testing::single_region(wavy_disk(), fractions);
+  auto d = fixtures::single_region(wavy_disk(), fractions);
   ASSERT_EQ(d.coarse.faces[0].size(), 16u);
   const TriangleSoup a = soup_from_mesh(d.mesh.mesh);
   HausdorffParams hp;
@@ -245,7 +245,7 @@ TEST(Resample, ArcLengthChartPolygonBeatsTheRegularOneOnUnevenSides) {
 namespace {
 // A 20 x 1 strip bent along its length (z = 0.6 sin(0.9 x)) as one region with 20 corners
 // evenly along its boundary.
-testing::Domain bent_strip() {
+fixtures::Domain bent_strip() {
   const int nx = 160, ny = 8;
   std::vector<Vec3> pts;
   std::vector<std::array<int, 3>> tris;
@@ -262,20 +262,20 @@ testing::Domain bent_strip() {
     }
   std::vector<double> fractions;  // 20 corners evenly along the boundary (sides of 2.1)
   for (int k = 0; k < 20; ++k) fractions.push_back(k / 20.0);
-  return testing::single_region(testing::trimesh_from(pts, tris), fractions);
+  return fixtures::single_region(fixtures::from_arrays(pts, tris), fractions);
 }
 
 // Hausdorff max (over the bbox diagonal, 2 x 10^5 samples) between the strip and the finest
 // level resampled with L = 4, no stretch rounds, and this polygon and midpoint count; the
 // finest vertices must lie on the input.
-double strip_error(const testing::Domain& d, ChartPolygon polygon, int midpoints) {
+double strip_error(const fixtures::Domain& d, ChartPolygon polygon, int midpoints) {
   ResampleParams p;
   p.levels = 4;
   p.stretch = 0;
   p.polygon = polygon;
   p.midpoints = midpoints;
   auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
-  EXPECT_LT(testing::one_sided_distance(r.finest, d.mesh, false), 1e-9 * diag(d.mesh));
+  EXPECT_LT(fixtures::one_sided_distance(r.finest, d.mesh, false), 1e-9 * diag(d.mesh));
   const auto& fin = r.surface.levels.back();
   HausdorffParams hp;
   hp.samples = 200000;
@@ -326,7 +326,7 @@ TEST(Resample, SurfaceMidpointsUndoADistortedChart) {
 TEST(Resample, FanAndRingSplitsOfARoundManySidedFaceShortenTheFinestEdges) {
   std::vector<double> fractions;
   for (int k = 0; k < 16; ++k) fractions.push_back(k / 16.0);
-  auto d = testing::single_region(wavy_disk(), fractions);
+  auto d = fixtures::single_region(wavy_disk(), fractions);
   QuadrangulateParams greedy, fan;
   greedy.fan_sides = 0;
   greedy.ring_depth = 0;
@@ -340,7 +340,7 @@ TEST(Resample, FanAndRingSplitsOfARoundManySidedFaceShortenTheFinestEdges) {
     ResampleParams p;
     p.levels = 4;
     auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
-    EXPECT_LT(testing::one_sided_distance(r.finest, d.mesh, false), 1e-9 * diag(d.mesh));
+    EXPECT_LT(fixtures::one_sided_distance(r.finest, d.mesh, false), 1e-9 * diag(d.mesh));
     const auto& fin = r.surface.levels.back();
     longest[m] = 0;
     for (const auto& f : fin.faces)
@@ -413,13 +413,13 @@ TEST(Resample, FinestDiagonalsFollowAnUnmarkedRidge) {
 // On a scan through the shape path the diagonal choice flips some finest quads, and the same
 // ones on 1 and 2 threads.
 TEST(Resample, FinestDiagonalsOnAScanAreThreadIndependent) {
-  const auto& d = testing::shape_domain("bunny_small.obj");
+  const auto& d = fixtures::shape_domain("bunny_small.obj");
   ResampleParams p;
   p.levels = 3;
   p.threads = 1;
-  const auto one = testing::resample_domain(d, p);
+  const auto one = fixtures::resample_domain(d, p);
   p.threads = 2;
-  const auto two = testing::resample_domain(d, p);
+  const auto two = fixtures::resample_domain(d, p);
   const auto& fin = one.surface.levels.back();
   ASSERT_EQ(one.surface.finest_split.size(), fin.faces.size());
   EXPECT_EQ(one.surface.finest_split, two.surface.finest_split);
@@ -451,7 +451,7 @@ TEST(Resample, ChainVerticesWhereARidgeEndsGetAFinestVertex) {
       tris.push_back({a, b, c});  // a-c runs along x = y: the ridge
       tris.push_back({a, c, e});
     }
-  auto d = testing::single_region(testing::trimesh_from(pts, tris), {0.1, 0.35, 0.6, 0.85});
+  auto d = fixtures::single_region(fixtures::from_arrays(pts, tris), {0.1, 0.35, 0.6, 0.85});
   const std::array<int, 2> ends{0, (n + 1) * (n + 1) - 1};  // the ridge's ends, (-1, -1) and (1, 1) squeezed
   double gap[2];
   for (int on = 0; on < 2; ++on) {
@@ -459,7 +459,7 @@ TEST(Resample, ChainVerticesWhereARidgeEndsGetAFinestVertex) {
     p.levels = 4;
     p.snap_chains = on == 1;
     const auto r = resample(d.mesh, d.partition, d.coarse, d.quads, p);
-    EXPECT_LT(testing::one_sided_distance(r.finest, d.mesh, false), 1e-9 * diag(d.mesh));
+    EXPECT_LT(fixtures::one_sided_distance(r.finest, d.mesh, false), 1e-9 * diag(d.mesh));
     const auto& fin = r.surface.levels.back();
     const TriangleSoup out{fin.points, level_triangles(r.surface, int(r.surface.levels.size()) - 1, fin.points)};
     const ClosestPointIndex cpi(out);
@@ -491,7 +491,7 @@ TEST(Resample, TextureCoordinatesAreCarriedToEveryLevel) {
       tris.push_back({a, b, c});
       tris.push_back({a, c, e});
     }
-  auto d = testing::single_region(testing::trimesh_from(pts, tris), {0.0, 0.2, 0.45, 0.7, 0.85});
+  auto d = fixtures::single_region(fixtures::from_arrays(pts, tris), {0.0, 0.2, 0.45, 0.7, 0.85});
   auto uv_of = [](const Vec3& p) { return Vec2(p[0] + 2, 3 * p[1]); };
   for (int f = 0; f < int(d.mesh.num_faces()); ++f)
     for (int v : d.mesh.face_vertices(f)) d.mesh.corner_uvs.push_back(uv_of(d.mesh.point(v)));
@@ -526,14 +526,14 @@ TEST(Resample, TextureCoordinatesAreCarriedToEveryLevel) {
 
 // the whole shape path on a real scan: segmentation, M_B, M_H0 (other modules), resample
 TEST(Resample, SmallBunnyThroughThePipeline) {
-  const auto& d = testing::shape_domain("bunny_small.obj");
+  const auto& d = fixtures::shape_domain("bunny_small.obj");
   const TriMesh& mesh = d.mesh;
   const Partition& part = d.partition;
   const PolyMesh& coarse = d.coarse;
   const QuadMesh& quads = d.quads;
   ResampleParams p;
   p.levels = 4;
-  auto r = testing::resample_domain(d, p);
+  auto r = fixtures::resample_domain(d, p);
   const auto& fin = r.surface.levels.back();
   EXPECT_EQ(fin.faces.size(), quads.faces.size() * 64);
   const TriangleSoup a = soup_from_mesh(mesh.mesh);
@@ -545,7 +545,7 @@ TEST(Resample, SmallBunnyThroughThePipeline) {
   std::printf("bunny_small L=4: %zu M_H0 quads, Hausdorff %.4f %% of the bbox diagonal, volume ratio %.5f\n",
               quads.faces.size(), 100 * hd.max / hd.diag_a, vr);
   // finest control points lie on the input
-  EXPECT_LT(testing::one_sided_distance(r.finest, mesh, false), 1e-9 * hd.diag_a);
+  EXPECT_LT(fixtures::one_sided_distance(r.finest, mesh, false), 1e-9 * hd.diag_a);
   EXPECT_LT(hd.max / hd.diag_a, 0.01);
   EXPECT_GT(vr, 0.99);
   EXPECT_LT(vr, 1.01);
@@ -592,7 +592,7 @@ int fold_edges(const TriMesh& t) {
 // balance: the M_H0 vertices inside the charts move so the M_H0 quads get more even areas on
 // the surface; the finest points stay on the input and the result does not depend on threads.
 TEST(Resample, BalanceEvensOutTheM_H0QuadAreas) {
-  const auto& d = testing::shape_domain("bunny_small.obj");
+  const auto& d = fixtures::shape_domain("bunny_small.obj");
   auto spread = [&](const MultiresSurface& s) {  // largest / median surface area of an M_H0 quad
     const auto& fin = s.levels.back();
     const std::size_t per = fin.faces.size() / d.quads.faces.size();  // children are contiguous
@@ -610,7 +610,7 @@ TEST(Resample, BalanceEvensOutTheM_H0QuadAreas) {
   const double before = spread(plain.surface), after = spread(one.surface);
   std::printf("bunny_small: largest / median M_H0 quad area %.2f -> %.2f with balance 20\n", before, after);
   EXPECT_LT(after, 0.8 * before);
-  EXPECT_LT(testing::one_sided_distance(one.finest, d.mesh, false), 1e-9 * d.mesh.bbox_diagonal());
+  EXPECT_LT(fixtures::one_sided_distance(one.finest, d.mesh, false), 1e-9 * d.mesh.bbox_diagonal());
 }
 
 namespace {
@@ -648,7 +648,7 @@ int vertices_on_bent_edges(const TriMesh& mesh, const std::vector<Vec3>& pts, do
 }  // namespace
 
 TEST(Resample, SnapCreasesPutsFinestVerticesOnBentInputEdges) {
-  const auto& d = testing::shape_domain("bunny_small.obj");
+  const auto& d = fixtures::shape_domain("bunny_small.obj");
   const TriMesh& mesh = d.mesh;
   ResampleParams p;
   p.levels = 4;
@@ -665,7 +665,7 @@ TEST(Resample, SnapCreasesPutsFinestVerticesOnBentInputEdges) {
   // still on the input; folded quads are left alone and no move folds one, though a moved
   // vertex may sharpen a dihedral between two finest triangles beyond 120 degrees: at most one
   // such edge more per thousand vertices; the error falls
-  EXPECT_LT(testing::one_sided_distance(r1.finest, mesh, false), 1e-9 * mesh.bbox_diagonal());
+  EXPECT_LT(fixtures::one_sided_distance(r1.finest, mesh, false), 1e-9 * mesh.bbox_diagonal());
   const int folds0 = fold_edges(r0.finest), folds1 = fold_edges(r1.finest);
   std::printf("  fold edges %d -> %d\n", folds0, folds1);
   EXPECT_LE(folds1, folds0 + int(f1.points.size()) / 1000);
@@ -681,7 +681,7 @@ TEST(Resample, SnapCreasesPutsFinestVerticesOnBentInputEdges) {
 }
 
 TEST(Resample, UntangleRemovesFoldsOnTheSmallBunny) {
-  const auto& d = testing::shape_domain("bunny_small.obj");
+  const auto& d = fixtures::shape_domain("bunny_small.obj");
   const TriMesh& mesh = d.mesh;
   ResampleParams p;
   p.levels = 4;
@@ -697,7 +697,7 @@ TEST(Resample, UntangleRemovesFoldsOnTheSmallBunny) {
   // still on the input, same result for 1 and 2 threads
   const TriangleSoup a = soup_from_mesh(mesh.mesh);
   const auto& fin = r1.surface.levels.back();
-  EXPECT_LT(testing::one_sided_distance(r1.finest, mesh, false), 1e-9 * referenced_bbox(a).diagonal());
+  EXPECT_LT(fixtures::one_sided_distance(r1.finest, mesh, false), 1e-9 * referenced_bbox(a).diagonal());
   ASSERT_EQ(fin.points.size(), r2.surface.levels.back().points.size());
   for (std::size_t v = 0; v < fin.points.size(); ++v) ASSERT_EQ(fin.points[v], r2.surface.levels.back().points[v]);
   // the symmetric Hausdorff max does not rise

@@ -5,11 +5,11 @@
 #include "tests/fixtures/partition_checks.h"
 
 using namespace patina;
-using namespace patina::test;
+using namespace patina::fixtures;
 
 namespace {
 struct Bunny {
-  TriMesh mesh = load_mesh_for_test(data_path("bunny_small.obj"));
+  TriMesh mesh = load_with_openmesh(data_path("bunny_small.obj"));
   Partition pn = normal_cvt(mesh, smoothed_normals_for_test(mesh), nullptr);
 };
 const Bunny& bunny() {

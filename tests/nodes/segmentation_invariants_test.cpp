@@ -13,7 +13,7 @@
 #include "tests/fixtures/partition_checks.h"
 
 using namespace patina;
-using namespace patina::test;
+using namespace patina::fixtures;
 
 namespace {
 
@@ -35,7 +35,7 @@ class Segmentation : public ::testing::TestWithParam<Case> {};
 
 TEST_P(Segmentation, InvariantsHold) {
   const Case cs = GetParam();
-  TriMesh m = load_mesh_for_test(data_path(cs.file));
+  TriMesh m = load_with_openmesh(data_path(cs.file));
   const FaceField n = smoothed_normals_for_test(m);
   Constraints features;
   const Constraints* c = nullptr;
@@ -94,7 +94,7 @@ INSTANTIATE_TEST_SUITE_P(RealMeshes, Segmentation,
                          });
 
 TEST(Segmentation, BunnyCountsAndFandiskThreads) {
-  TriMesh m = load_mesh_for_test(data_path("bunny_closed.obj"));
+  TriMesh m = load_with_openmesh(data_path("bunny_closed.obj"));
   const Partition pn = normal_cvt(m, smoothed_normals_for_test(m), nullptr);
   EXPECT_GE(pn.num_regions, 10);   // "tens of regions"
   EXPECT_LT(pn.num_regions, 100);
@@ -103,7 +103,7 @@ TEST(Segmentation, BunnyCountsAndFandiskThreads) {
   EXPECT_LE(ps.num_regions, 400);
   std::printf("RESULT bunny_closed P_N=%d P_S=%d\n", pn.num_regions, ps.num_regions);
 
-  TriMesh f = load_mesh_for_test(data_path("fandisk.obj"));
+  TriMesh f = load_with_openmesh(data_path("fandisk.obj"));
   const FaceField fn = smoothed_normals_for_test(f);
   const Constraints c = detect_features(f, nullptr);
   auto run = [&](int threads) {

@@ -6,10 +6,10 @@
 #include "tests/fixtures/partition_checks.h"
 
 using namespace patina;
-using namespace patina::test;
+using namespace patina::fixtures;
 
 TEST(SpatialCvt, BunnySmallRefinesPN) {
-  TriMesh m = load_mesh_for_test(data_path("bunny_small.obj"));
+  TriMesh m = load_with_openmesh(data_path("bunny_small.obj"));
   Partition pn = normal_cvt(m, smoothed_normals_for_test(m), nullptr);
   Generators g = sample_regions(m, pn, nullptr);
   SpatialCvtParams p1, p2;
@@ -27,7 +27,7 @@ TEST(SpatialCvt, BunnySmallRefinesPN) {
 }
 
 TEST(SpatialCvt, GridWithTwoSeedsSplitsInHalves) {
-  TriMesh m = grid_for_test(10);
+  TriMesh m = flat_grid(10, 10, 10);
   Partition pn;
   pn.labels.assign(m.num_faces(), 0);
   pn.num_regions = 1;
@@ -42,7 +42,7 @@ TEST(SpatialCvt, GridWithTwoSeedsSplitsInHalves) {
 }
 
 TEST(SpatialCvt, RejectsGeneratorsOfAnotherPartition) {
-  TriMesh m = grid_for_test(2);
+  TriMesh m = flat_grid(2, 2, 2);
   Partition pn;
   pn.labels.assign(m.num_faces(), 0);
   pn.num_regions = 1;

@@ -17,7 +17,7 @@ namespace patina {
 namespace {
 
 namespace fs = std::filesystem;
-using test::Png;
+using fixtures::Png;
 
 fs::path out_dir() {
   auto d = fs::temp_directory_path() / "patina_viewer_test";
@@ -36,7 +36,7 @@ ViewOptions small(int w = 320, int h = 240) {
 Png render(const ViewItem& item, const ViewOptions& o, const std::string& name) {
   auto path = out_dir() / (name + ".png");
   screenshot(item, o, path.string());
-  return test::read_png(path.string());
+  return fixtures::read_png(path.string());
 }
 
 // pixels that differ from their row's background (leftmost pixel) by more than 30 in a channel
@@ -53,8 +53,8 @@ double foreground_fraction(const Png& p) {
 }
 
 std::vector<ViewItem> all_items() {
-  auto grid = test::grid_mesh(12, 1.0);
-  auto part = test::block_partition(12, 4);
+  auto grid = fixtures::grid_mesh(12, 1.0);
+  auto part = fixtures::block_partition(12, 4);
   auto colored = std::make_shared<TriMesh>(*grid);
   for (auto vh : colored->mesh.vertices()) {
     auto p = colored->mesh.point(vh);
@@ -67,7 +67,7 @@ std::vector<ViewItem> all_items() {
       textured->corner_uvs.push_back(Vec2(p[0] / 12, p[1] / 12));
     }
   }
-  textured->texture = *test::checker_image(64, 64);
+  textured->texture = *fixtures::checker_image(64, 64);
   auto after = std::make_shared<TriMesh>(*grid);
   for (auto vh : after->mesh.vertices()) {
     auto p = after->mesh.point(vh);
@@ -100,10 +100,10 @@ std::vector<ViewItem> all_items() {
   items.push_back({part, grid, nullptr, nullptr, "pn.partition"});
   items.push_back({gens, grid, part, nullptr, "sample.generators"});
   items.push_back({cons, grid, nullptr, nullptr, "features.constraints"});
-  items.push_back({test::block_polymesh(*grid, 12, 4), grid, part, nullptr, "extract.coarse"});
-  items.push_back({test::square_and_skewed(), nullptr, nullptr, nullptr, "quad.quads"});
-  items.push_back({test::multires(3), nullptr, nullptr, nullptr, "resample.surface"});
-  items.push_back({test::checker_image(64, 48), nullptr, nullptr, nullptr, "atlas.image"});
+  items.push_back({fixtures::block_polymesh(*grid, 12, 4), grid, part, nullptr, "extract.coarse"});
+  items.push_back({fixtures::square_and_skewed(), nullptr, nullptr, nullptr, "quad.quads"});
+  items.push_back({fixtures::multires(3), nullptr, nullptr, nullptr, "resample.surface"});
+  items.push_back({fixtures::checker_image(64, 48), nullptr, nullptr, nullptr, "atlas.image"});
   return items;
 }
 
@@ -138,7 +138,7 @@ TEST(Render, EveryNamedViewRenders) {
 }
 
 TEST(Render, MultiresLevelsRender) {
-  ViewItem item{test::multires(3), nullptr, nullptr, nullptr, "surface"};
+  ViewItem item{fixtures::multires(3), nullptr, nullptr, nullptr, "surface"};
   for (int level : {0, 1, 2, -1}) {
     auto o = small();
     o.level = level;
@@ -166,8 +166,8 @@ std::set<std::array<int, 3>> colors_present(const Png& p, const std::vector<view
 TEST(Render, RegionViewShowsAtLeastKDistinctColors) {
   // k = 9 (fewer than the palette) and k = 36 (greedy coloring with shades)
   for (auto [n, b] : {std::pair{12, 4}, std::pair{12, 2}}) {
-    auto grid = test::grid_mesh(n);
-    auto part = test::block_partition(n, b);
+    auto grid = fixtures::grid_mesh(n);
+    auto part = fixtures::block_partition(n, b);
     const int k = part->num_regions;
     ViewItem item{part, grid, nullptr, nullptr, "p"};
     auto o = small(600, 600);
@@ -185,7 +185,7 @@ TEST(Render, RegionViewShowsAtLeastKDistinctColors) {
 }
 
 TEST(Render, ShapeNumberViewIsGreenOnTheSquareAndRedOnTheSkewedQuad) {
-  ViewItem item{test::square_and_skewed(), nullptr, nullptr, nullptr, "quads"};
+  ViewItem item{fixtures::square_and_skewed(), nullptr, nullptr, nullptr, "quads"};
   auto o = small(640, 320);
   o.view = "front";
   o.scalar_bar = false;
@@ -214,8 +214,8 @@ TEST(Render, ShapeNumberViewIsGreenOnTheSquareAndRedOnTheSkewedQuad) {
 
 TEST(Render, PickingReturnsTheFaceUnderThePixel) {
   // one region per face: each face has its own exact (unlit) color, so the pixel tells the face
-  auto grid = test::grid_mesh(4);
-  auto part = test::face_partition(*grid);
+  auto grid = fixtures::grid_mesh(4);
+  auto part = fixtures::face_partition(*grid);
   ViewItem item{part, grid, nullptr, nullptr, "faces"};
   auto o = small(400, 400);
   o.view = "front";
@@ -292,7 +292,7 @@ std::string error_of(F&& f) {
 TEST(Render, ErrorHeatMapRisesWithTheError) {
   // error grows left to right: the left of the render is light, the right dark red
   auto e = std::make_shared<ErrorField>();
-  auto grid = test::grid_mesh(8);
+  auto grid = fixtures::grid_mesh(8);
   for (auto vh : grid->mesh.vertices()) {
     e->points.push_back(grid->mesh.point(vh));
     e->error.push_back(0.01 * grid->mesh.point(vh)[0]);
@@ -325,7 +325,7 @@ TEST(Render, ErrorHeatMapRisesWithTheError) {
 }
 
 TEST(Render, AtlasTexturedModelBesideItsImage) {
-  auto grid = test::grid_mesh(4);
+  auto grid = fixtures::grid_mesh(4);
   auto a = std::make_shared<Atlas>();
   for (auto vh : grid->mesh.vertices()) a->points.push_back(grid->mesh.point(vh));
   for (auto fh : grid->mesh.faces()) {
@@ -340,7 +340,7 @@ TEST(Render, AtlasTexturedModelBesideItsImage) {
   }
   a->charts.resize(2);
   a->charts[1].region = 5;
-  a->image = *test::checker_image(64, 64);
+  a->image = *fixtures::checker_image(64, 64);
   ViewItem item{a, nullptr, nullptr, nullptr, "atlas.atlas"};
   for (const auto& mode : color_modes(item)) {
     auto o = small();
@@ -351,13 +351,13 @@ TEST(Render, AtlasTexturedModelBesideItsImage) {
 }
 
 TEST(Render, RejectsBadInput) {
-  auto grid = test::grid_mesh(4);
-  auto part = test::block_partition(4, 2);
+  auto grid = fixtures::grid_mesh(4);
+  auto part = fixtures::block_partition(4, 2);
   auto o = small();
   auto png = (out_dir() / "bad.png").string();
   EXPECT_NE(error_of([&] { screenshot({part, nullptr, nullptr, nullptr, "pn.partition"}, o, png); })
                 .find("pass the mesh"), std::string::npos);
-  auto other = test::grid_mesh(3);
+  auto other = fixtures::grid_mesh(3);
   EXPECT_NE(error_of([&] { screenshot({part, other, nullptr, nullptr, "pn.partition"}, o, png); })
                 .find("32 face labels but the mesh has 18 faces"), std::string::npos);
   auto bad_mode = o;
@@ -372,13 +372,13 @@ TEST(Render, RejectsBadInput) {
   bad_view.view = "sideways";
   EXPECT_NE(error_of([&] { screenshot({grid, nullptr, nullptr, nullptr, "m"}, bad_view, png); })
                 .find("unknown view 'sideways'"), std::string::npos);
-  auto q = test::square_and_skewed();
+  auto q = fixtures::square_and_skewed();
   q->faces[1][2] = 99;
   EXPECT_NE(error_of([&] { screenshot({q, nullptr, nullptr, nullptr, "q"}, o, png); }).find("vertex 99"),
             std::string::npos);
   auto level = o;
   level.level = 7;
-  EXPECT_NE(error_of([&] { screenshot({test::multires(2), nullptr, nullptr, nullptr, "s"}, level, png); })
+  EXPECT_NE(error_of([&] { screenshot({fixtures::multires(2), nullptr, nullptr, nullptr, "s"}, level, png); })
                 .find("level 7"), std::string::npos);
   EXPECT_NE(error_of([&] { screenshot({std::make_shared<Metrics>(), nullptr, nullptr, nullptr, "m"}, o, png); })
                 .find("cannot draw values of type Metrics"), std::string::npos);
@@ -389,7 +389,7 @@ TEST(Render, NoDisplayIsAnErrorNotACrash) {
   std::string display = std::getenv("DISPLAY") ? std::getenv("DISPLAY") : "";
   unsetenv("DISPLAY");
   try {
-    screenshot({test::grid_mesh(2), nullptr, nullptr, nullptr, "m"}, small(), (out_dir() / "nd.png").string());
+    screenshot({fixtures::grid_mesh(2), nullptr, nullptr, nullptr, "m"}, small(), (out_dir() / "nd.png").string());
     ADD_FAILURE() << "no exception";
   } catch (const IoError& e) {
     EXPECT_NE(std::string(e.what()).find("xvfb-run"), std::string::npos) << e.what();

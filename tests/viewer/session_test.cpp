@@ -16,11 +16,11 @@ namespace {
 namespace fs = std::filesystem;
 
 std::vector<ViewItem> items() {
-  auto grid = test::grid_mesh(6);
-  auto part = test::block_partition(6, 3);
+  auto grid = fixtures::grid_mesh(6);
+  auto part = fixtures::block_partition(6, 3);
   return {{grid, nullptr, part, nullptr, "load.mesh"},
           {part, grid, nullptr, nullptr, "pn.partition"},
-          {test::multires(3), nullptr, nullptr, nullptr, "resample.surface"}};
+          {fixtures::multires(3), nullptr, nullptr, nullptr, "resample.surface"}};
 }
 
 ViewOptions opts() {
@@ -69,7 +69,7 @@ TEST(Session, ScreenshotKeyWritesAPngOfTheWindow) {
   auto path = s.save_screenshot();
   EXPECT_TRUE(fs::exists(path)) << path;
   EXPECT_NE(path.find("pn.partition-regions-"), std::string::npos) << path;
-  auto png = test::read_png(path);
+  auto png = fixtures::read_png(path);
   EXPECT_EQ(png.width, 320);
   EXPECT_EQ(png.height, 240);
   EXPECT_NE(s.save_screenshot(), path);  // never overwrites
@@ -89,7 +89,7 @@ TEST(Session, ClickPicksAndDescribesTheFace) {
 
 TEST(Session, ABadItemShowsItsErrorInsteadOfClosing) {
   auto list = items();
-  list.push_back({std::make_shared<Partition>(*test::block_partition(6, 3)), test::grid_mesh(2), nullptr, nullptr,
+  list.push_back({std::make_shared<Partition>(*fixtures::block_partition(6, 3)), fixtures::grid_mesh(2), nullptr, nullptr,
                   "wrong.mesh"});
   viewer::Session s(list, 3, opts(), true);
   std::string info = s.scene().info->GetInput();

@@ -12,30 +12,14 @@
 #include "nodes/geometry/domain.h"
 #include "nodes/geometry/multires.h"
 #include "nodes/geometry/types.h"
+#include "tests/fixtures/meshes.h"
 
-namespace patina::test {
+namespace patina::fixtures {
 
-// n x n squares in the z = height(x, y) plane over [0, n]^2, two triangles each; faces 2k, 2k+1
-// are square k (row-major), counter-clockwise seen from +z.
+// bumpy_grid(n, n, bump) as the shared value the viewer items hold: n x n squares over
+// [0, n]^2, faces 2k, 2k+1 are square k (row-major), counter-clockwise seen from +z.
 inline std::shared_ptr<TriMesh> grid_mesh(int n, double bump = 0.0) {
-  auto tm = std::make_shared<TriMesh>();
-  auto& m = tm->mesh;
-  std::vector<OMesh::VertexHandle> v;
-  for (int j = 0; j <= n; ++j) {
-    for (int i = 0; i <= n; ++i) {
-      double z = bump * std::sin(3.0 * i / n) * std::cos(2.0 * j / n);
-      v.push_back(m.add_vertex(Vec3(i, j, z)));
-    }
-  }
-  auto id = [&](int i, int j) { return v[j * (n + 1) + i]; };
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      m.add_face(id(i, j), id(i + 1, j), id(i + 1, j + 1));
-      m.add_face(id(i, j), id(i + 1, j + 1), id(i, j + 1));
-    }
-  }
-  m.update_face_normals();
-  return tm;
+  return std::make_shared<TriMesh>(bumpy_grid(n, n, bump));
 }
 
 // regions = blocks of b x b squares of the n x n grid
@@ -198,4 +182,4 @@ inline Png read_png(const std::string& path) {
   return p;
 }
 
-}  // namespace patina::test
+}  // namespace patina::fixtures

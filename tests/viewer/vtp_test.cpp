@@ -74,7 +74,7 @@ std::vector<vtkIdType> cell_points(vtkPolyData* pd, vtkIdType c) {
 }
 
 TEST(Vtp, TriMeshKeepsGeometryNormalsColorsAndUvs) {
-  auto m = test::grid_mesh(5, 0.7);
+  auto m = fixtures::grid_mesh(5, 0.7);
   for (auto vh : m->mesh.vertices()) m->vertex_colors.push_back(Vec3(0.1 * vh.idx() / 36.0, 0.25, 0.125));
   for (auto fh : m->mesh.faces()) {
     for (auto vh : m->mesh.fv_range(fh)) m->corner_uvs.push_back(Vec2(m->point(vh.idx())[0] / 5, m->point(vh.idx())[1] / 5));
@@ -108,8 +108,8 @@ TEST(Vtp, TriMeshKeepsGeometryNormalsColorsAndUvs) {
 }
 
 TEST(Vtp, PartitionKeepsLabelsAndRegionTable) {
-  auto m = test::grid_mesh(6);
-  auto p = test::block_partition(6, 3);
+  auto m = fixtures::grid_mesh(6);
+  auto p = fixtures::block_partition(6, 3);
   auto pd = round_trip({p, m, nullptr, nullptr, "p"}, "partition");
   auto* region = pd->GetCellData()->GetArray("region");
   ASSERT_NE(region, nullptr);
@@ -128,7 +128,7 @@ TEST(Vtp, PartitionKeepsLabelsAndRegionTable) {
 }
 
 TEST(Vtp, FaceFieldGeneratorsConstraints) {
-  auto m = test::grid_mesh(4);
+  auto m = fixtures::grid_mesh(4);
   auto field = std::make_shared<FaceField>();
   for (int f = 0; f < 32; ++f) field->values.push_back(Vec3(f * 0.5, -f, 1.0 / (f + 1)));
   auto pd = round_trip({field, m, nullptr, nullptr, "n"}, "field");
@@ -154,7 +154,7 @@ TEST(Vtp, FaceFieldGeneratorsConstraints) {
 }
 
 TEST(Vtp, QuadMeshKeepsShapeNumbersValencesAndCreases) {
-  auto q = test::square_and_skewed();
+  auto q = fixtures::square_and_skewed();
   q->shape_numbers = {1.0, 2.25};
   auto pd = round_trip({q, nullptr, nullptr, nullptr, "q"}, "quads");
   ASSERT_EQ(pd->GetNumberOfPolys(), 2);
@@ -171,7 +171,7 @@ TEST(Vtp, QuadMeshKeepsShapeNumbersValencesAndCreases) {
 }
 
 TEST(Vtp, MultiresFinestAndChosenLevel) {
-  auto s = test::multires(3);
+  auto s = fixtures::multires(3);
   auto pd = round_trip({s, nullptr, nullptr, nullptr, "s"}, "multires");
   EXPECT_EQ(pd->GetNumberOfPolys(), static_cast<vtkIdType>(s->levels[2].faces.size()));
   EXPECT_EQ(pd->GetFieldData()->GetArray("level")->GetTuple1(0), 2);
@@ -185,8 +185,8 @@ TEST(Vtp, MultiresFinestAndChosenLevel) {
 }
 
 TEST(Vtp, PolyMeshChainsFollowTheInput) {
-  auto grid = test::grid_mesh(4, 0.5);
-  auto pm = test::block_polymesh(*grid, 4, 2);
+  auto grid = fixtures::grid_mesh(4, 0.5);
+  auto pm = fixtures::block_polymesh(*grid, 4, 2);
   auto pd = round_trip({pm, grid, nullptr, nullptr, "coarse"}, "polymesh");
   const auto ne = static_cast<vtkIdType>(pm->edges.size());
   ASSERT_EQ(pd->GetNumberOfLines(), ne);
@@ -207,7 +207,7 @@ TEST(Vtp, PolyMeshChainsFollowTheInput) {
 }
 
 TEST(Vtp, RejectsValuesWithoutGeometry) {
-  auto p = test::block_partition(4, 2);
+  auto p = fixtures::block_partition(4, 2);
   try {
     export_vtp({p, nullptr, nullptr, nullptr, "pn.partition"}, fs::temp_directory_path() / "x.vtp");
     FAIL() << "no exception";
@@ -215,7 +215,7 @@ TEST(Vtp, RejectsValuesWithoutGeometry) {
     EXPECT_NE(std::string(e.what()).find("'pn.partition' is a Partition, which has no geometry of its own"),
               std::string::npos) << e.what();
   }
-  EXPECT_THROW(export_vtp({test::grid_mesh(2), nullptr, nullptr, nullptr, "m"}, "/nonexistent/dir/m.vtp"), IoError);
+  EXPECT_THROW(export_vtp({fixtures::grid_mesh(2), nullptr, nullptr, nullptr, "m"}, "/nonexistent/dir/m.vtp"), IoError);
   EXPECT_THROW(export_vtp({std::make_shared<Image>(), nullptr, nullptr, nullptr, "img"}, fs::temp_directory_path() / "i.vtp"),
                InvalidInput);
 }
