@@ -189,7 +189,20 @@ TEST(ParamRegistry, EveryParameterReachesItsOwnMember) {
 // The executor's cache key of every node type: a graph of that one node, each input wired to a
 // graph input, changes its key when any input's content, any result-affecting parameter, or
 // the presence of an optional input changes.
-TEST(NodeKeys, EveryNodeTypesKeyCoversEachInputAndEachParameter) {
+// The project's registry with one node type's version one higher.
+Registry with_version_bumped(const std::string& node_type) {
+  Registry r;
+  for (const auto& t : registry().type_names())
+    if (!r.type(t)) r.add_type(*registry().type(t));
+  for (const auto& n : registry().node_types()) {
+    NodeSpec spec = *registry().node(n);
+    if (n == node_type) ++spec.version;
+    r.add_node(std::move(spec));
+  }
+  return r;
+}
+
+TEST(NodeKeys, EveryNodeTypesKeyCoversItsVersionEachInputAndEachParameter) {
   const Cache no_cache{std::filesystem::path()};
   const Executor ex(registry(), no_cache);
   int checked = 0;
@@ -205,7 +218,7 @@ TEST(NodeKeys, EveryNodeTypesKeyCoversEachInputAndEachParameter) {
       return f;
     };
     auto key_of_graph = [&](const std::map<std::string, json>& params, const std::string& omit,
-                            const std::string& other) {
+                            const std::string& other, const Executor* with = nullptr) {
       Graph g;
       NodeDecl d;
       d.id = "n";
@@ -220,11 +233,14 @@ TEST(NodeKeys, EveryNodeTypesKeyCoversEachInputAndEachParameter) {
         d.in[port.name] = w;
       }
       g.nodes.push_back(d);
-      return ex.keys(g).at("n");
+      return (with ? *with : ex).keys(g).at("n");
     };
     const auto defaults = defaults_of(spec);
     const Hash128 base = key_of_graph(defaults, "", "");
     EXPECT_EQ(key_of_graph(defaults, "", ""), base) << "the key is not a function of its parts";
+    const Registry bumped = with_version_bumped(type);
+    const Executor bumped_ex(bumped, no_cache);
+    EXPECT_NE(key_of_graph(defaults, "", "", &bumped_ex), base) << "version";
     for (const auto& port : spec.inputs) {
       EXPECT_NE(key_of_graph(defaults, "", port.name), base) << "input " << port.name;
       if (port.optional) {
