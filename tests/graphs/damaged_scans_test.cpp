@@ -228,8 +228,6 @@ TEST_P(DamagedScan, RepairsAreListedAndEveryRegionPassesUpToQuads) {
     EXPECT_EQ(v.size(), 4u);
     for (int x : f) EXPECT_TRUE(x >= 0 && x < int(quads.points.size()));
   }
-  std::printf("%-12s %s; %d regions, M_H0 %zu quads\n", d.name, l.repairs.summary().c_str(), q.num_regions,
-              quads.faces.size());
 }
 
 INSTANTIATE_TEST_SUITE_P(ZooClasses, DamagedScan, ::testing::ValuesIn(kDamages),

@@ -60,8 +60,6 @@ TEST(ShapeGraph, RunsOnEveryMeshInData) {
     const double hd = row["metrics.metrics.hausdorff.max_upper_pct_diag"].get<double>();
     const double lo = row["metrics.metrics.hausdorff.max_lower_pct_diag"].get<double>();
     const double sampled = row["metrics.metrics.hausdorff.max_sampled_pct_diag"].get<double>();
-    std::printf("%s: %d coarse faces, Hausdorff in [%.4f, %.4f] %% of the diagonal (sampled %.4f)\n",
-                row["inputs.mesh"].get<std::string>().c_str(), int(cf), lo, hd, sampled);
     EXPECT_GT(hd, 0);
     EXPECT_LE(sampled, lo);  // the samples' maximum is where the lower bound starts
     EXPECT_LE(lo, hd);

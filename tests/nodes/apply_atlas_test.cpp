@@ -113,8 +113,6 @@ TEST(ApplyAtlas, PaintedDiskChangesOnlyItsChartAndMatchesItsArea) {
   EXPECT_EQ(changed_elsewhere, 0);
   ASSERT_GT(in_chart, 1000);
   const double sampled_area = chart_area * double(changed_in_chart) / double(in_chart);
-  std::printf("disk: chart %d, r = %.1f texels, %lld texels, area %.5f; surface: reported %.5f, sampled %.5f\n",
-              disk.chart, disk.r, disk_texels, disk_area, reported, sampled_area);
   EXPECT_NEAR(sampled_area / disk_area, 1.0, 0.05);
   // vertex colors come from the edited image
   ASSERT_EQ(r.mesh.vertex_colors.size(), mesh.num_vertices());

@@ -100,8 +100,6 @@ TEST(Atlas, SpotLayoutIsValidAndBakesFaithfully) {
   EXPECT_GE(a.charts.size(), std::size_t(part.num_regions));
   expect_valid_layout(a, 2);
   const double psnr = bake_psnr(mesh, a, 100000, 7);
-  std::printf("spot: %zu regions -> %zu charts, %.2f texels/unit, PSNR %.2f dB\n", std::size_t(part.num_regions),
-              a.charts.size(), a.texels_per_unit, psnr);
   EXPECT_GE(psnr, 35.0);
 }
 
@@ -114,7 +112,6 @@ TEST(Atlas, BlubBakesFaithfully) {
   Atlas a = make_atlas(mesh, part, {});
   expect_valid_layout(a, 1);
   const double psnr = bake_psnr(mesh, a, 100000, 11);
-  std::printf("blub: %zu charts, %.2f texels/unit, PSNR %.2f dB\n", a.charts.size(), a.texels_per_unit, psnr);
   EXPECT_GE(psnr, 35.0);
 }
 

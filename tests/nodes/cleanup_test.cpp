@@ -137,7 +137,6 @@ TEST(Cleanup, SmoothBordersKeepsTheInvariantsOnAScan) {
   EXPECT_TRUE(check_connected(m, r.partition, nullptr).empty());
   EXPECT_EQ(r.failing, 0) << rep_dump(r);
   const int before = teeth(m, r0.partition.labels), after = teeth(m, r.partition.labels);
-  std::printf("open bust: %d teeth without smoothing, %d with\n", before, after);
   EXPECT_LT(after, before / 4);
 }
 
@@ -159,8 +158,6 @@ TEST(Cleanup, BentTeethMoveAcrossAndEveryRegionStillPasses) {
   // the same regions, fewer teeth; the test-side checkers agree that all pass
   EXPECT_EQ(r.partition.num_regions, r0.partition.num_regions);
   const int before = teeth(m, r0.partition.labels, 10), after = teeth(m, r.partition.labels, 10);
-  std::printf("open bust: %d teeth bent by >= 10 deg, %d after moving %d (all teeth: %d -> %d)\n", before, after,
-              r.teeth, teeth(m, r0.partition.labels), teeth(m, r.partition.labels));
   EXPECT_LT(after, before / 2);
   const RegionRules rr = rules_of(on1);
   for (const auto& v : {check_R1(m, r.partition, rr), check_R2(m, r.partition), check_R3(m, r.partition, nullptr, rr)})

@@ -55,7 +55,6 @@ TEST(ResampleScans, FandiskSharpEdgesStaySharp) {
   const auto& d = fixtures::shape_domain("fandisk.obj", 20);
   const TriMesh& mesh = d.mesh;
   const Constraints& features = d.features;
-  const PolyMesh& coarse = d.coarse;
   const QuadMesh& quads = d.quads;
   ResampleParams p;
   p.levels = 4;
@@ -91,10 +90,6 @@ TEST(ResampleScans, FandiskSharpEdgesStaySharp) {
   expect_chords(worst, crease_length, cut_length, diag, "the finest creases against the feature curves");
 
   const auto hd = finest_hausdorff(a, r.surface);
-  std::printf("fandisk (20 deg features) L=4: %zu coarse faces, %zu M_H0 quads, %zu sharp M_H0 edges, "
-              "Hausdorff max %.4f %% of the bbox diagonal (target 0.05 %%), mean %.5f %%\n",
-              coarse.faces.size(), quads.faces.size(), quads.creases.size(), 100 * hd.max / hd.diag_a,
-              100 * hd.mean / hd.diag_a);
   // measured 0.028 % (docs/table1.md); with the default 45 deg features a 42 deg crease is left
   // to the crease and chain snapping (0.048 %).
   EXPECT_LT(hd.max / hd.diag_a, 0.0005) << "fandisk with detected features, Hausdorff at most 0.05 %";
@@ -136,9 +131,6 @@ TEST(ResampleScans, OpenBustKeepsItsBoundaryWithinTheTargetBound) {
   expect_chords(worst, fine_length, border_length, diag, "the finest boundary against the input's");
 
   const auto hd = finest_hausdorff(a, r.surface);
-  std::printf("open bust L=4: %zu coarse faces, %zu M_H0 quads, %d finest boundary edges, Hausdorff max %.4f %% of the "
-              "bbox diagonal (target 0.05 %%), mean %.5f %%\n",
-              d.coarse.faces.size(), d.quads.faces.size(), nb, 100 * hd.max / hd.diag_a, 100 * hd.mean / hd.diag_a);
   // measured 0.038 % (docs/table1.md; without the rings in deep coarse faces, the finest
   // diagonals nearer the input and the chain vertices 0.076 %)
   EXPECT_LT(hd.max / hd.diag_a, 0.0005) << "the open bust, Hausdorff at most 0.05 %";

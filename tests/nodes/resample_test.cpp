@@ -65,7 +65,6 @@ TEST(Resample, CubeSphereL4) {
   // the sampling of the input by the finest level (input vertices to the finest mesh)
   const double d_out = fixtures::one_sided_distance(d.mesh, r.finest);
   EXPECT_LT(d_out, 0.003 * dg) << d_out;  // input-resolution limited: 16 x 16 cells per cube face
-  std::printf("cube sphere L=4: input -> finest %.3g %% bbox, volume ratio %.6f\n", 100 * d_out / dg, fixtures::volume(r.finest) / fixtures::volume(d.mesh));
   const double vr = fixtures::volume(r.finest) / fixtures::volume(d.mesh);
   EXPECT_GT(vr, 0.99);
   EXPECT_LT(vr, 1.01);
@@ -177,7 +176,6 @@ TEST(Resample, OpenBustKeepsItsBoundary) {
   }
   EXPECT_EQ(nb, 4 * 32);
   EXPECT_LT(fixtures::one_sided_distance(fin, d.mesh, false), 1e-9 * diag(d.mesh));
-  std::printf("bust L=5 as one region: input -> finest %.3g %% of the bbox diagonal\n", 100 * fixtures::one_sided_distance(d.mesh, fin, false) / diag(d.mesh));
 }
 
 // A curved open disk as one 16-sided region whose corners crowd one end of the boundary (12
@@ -230,9 +228,6 @@ TEST(Resample, ArcLengthChartPolygonBeatsTheRegularOneOnUnevenSides) {
     const auto hd = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
     (m == 2 ? err_stretch : err[m]) = hd.max / hd.diag_a;
   }
-  std::printf("uneven 16-gon L=4: Hausdorff max %.4f %% (regular k-gon) -> %.4f %% (arc-length) of the bbox diagonal;"
-              " regular k-gon with 3 stretch rounds %.4f %%\n",
-              100 * err[0], 100 * err[1], 100 * err_stretch);
   EXPECT_LT(err[1], 0.7 * err[0]);
   // the stretch-minimizing reweighting undoes most of the regular polygon's distortion
   EXPECT_LT(err_stretch, 0.5 * err[0]);
@@ -298,8 +293,6 @@ TEST(Resample, EllipseChartPolygonFollowsALongStrip) {
   EXPECT_GT((hi[0] - lo[0]) / (hi[1] - lo[1]), 5.0);
   // the bilinear grid of the chart (midpoints 0): what the polygon alone does
   const double err[2] = {strip_error(d, ChartPolygon::ArcLength, 0), strip_error(d, ChartPolygon::Ellipse, 0)};
-  std::printf("20 x 1 strip L=4: Hausdorff max %.4f %% (circle) -> %.4f %% (ellipse) of the bbox diagonal\n",
-              100 * err[0], 100 * err[1]);
   EXPECT_LT(err[1], 0.5 * err[0]);
 }
 
@@ -312,8 +305,6 @@ TEST(Resample, SurfaceMidpointsUndoADistortedChart) {
   auto d = bent_strip();
   const double err[3] = {strip_error(d, ChartPolygon::ArcLength, 0), strip_error(d, ChartPolygon::ArcLength, 8),
                          strip_error(d, ChartPolygon::Ellipse, 8)};
-  std::printf("20 x 1 strip L=4, circle polygon: Hausdorff max %.4f %% (chart midpoints) -> %.4f %% (surface midpoints);"
-              " ellipse with surface midpoints %.4f %%\n", 100 * err[0], 100 * err[1], 100 * err[2]);
   EXPECT_LT(err[1], 0.33 * err[0]);
   EXPECT_LT(err[1], 1.15 * err[2]);
 }
@@ -348,9 +339,6 @@ TEST(Resample, FanAndRingSplitsOfARoundManySidedFaceShortenTheFinestEdges) {
     const auto hd = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
     err[m] = hd.max / hd.diag_a;
   }
-  std::printf("round 16-gon L=4: longest finest edge %.4f (greedy ladder) -> %.4f (fan) -> %.4f (ring), Hausdorff max "
-              "%.4f -> %.4f -> %.4f %%\n",
-              longest[0], longest[1], longest[2], 100 * err[0], 100 * err[1], 100 * err[2]);
   EXPECT_LT(longest[1], 0.7 * longest[0]);
   EXPECT_LT(err[1], err[0]);
   EXPECT_LT(longest[2], longest[1]);
@@ -427,7 +415,6 @@ TEST(Resample, FinestDiagonalsOnAScanAreThreadIndependent) {
   int flipped = 0;
   for (std::size_t f = 0; f < fin.faces.size(); ++f)
     flipped += (one.surface.finest_split[f] == 0) != (plain[2 * f][0] == fin.faces[f][0] && plain[2 * f][2] == fin.faces[f][2]);
-  std::printf("bunny_small L=3: %d of %zu finest quads split along their other diagonal\n", flipped, fin.faces.size());
   EXPECT_GT(flipped, 0);
 }
 
@@ -466,9 +453,6 @@ TEST(Resample, ChainVerticesWhereARidgeEndsGetAFinestVertex) {
     gap[on] = 0;
     for (int k : ends) gap[on] = std::max(gap[on], cpi.distance(d.mesh.point(k)));
   }
-  std::printf("ridge ends on the boundary chains, L=4: farthest from the finest level %.3g (spread by arc length) -> "
-              "%.3g (chain vertices snapped)\n",
-              gap[0], gap[1]);
   EXPECT_GT(gap[0], 1e-4);
   EXPECT_LT(gap[1], 1e-12);
 }
@@ -542,8 +526,6 @@ TEST(Resample, SmallBunnyThroughThePipeline) {
   hp.samples = 100000;
   const auto hd = hausdorff(a, b, hp);
   const double vr = signed_volume(b) / signed_volume(a);
-  std::printf("bunny_small L=4: %zu M_H0 quads, Hausdorff %.4f %% of the bbox diagonal, volume ratio %.5f\n",
-              quads.faces.size(), 100 * hd.max / hd.diag_a, vr);
   // finest control points lie on the input
   EXPECT_LT(fixtures::one_sided_distance(r.finest, mesh, false), 1e-9 * hd.diag_a);
   EXPECT_LT(hd.max / hd.diag_a, 0.01);
@@ -608,7 +590,6 @@ TEST(Resample, BalanceEvensOutTheM_H0QuadAreas) {
   const auto [plain, one, two] = with_option(d, &ResampleParams::balance, 20);
   EXPECT_EQ(one.surface.levels.back().points, two.surface.levels.back().points);
   const double before = spread(plain.surface), after = spread(one.surface);
-  std::printf("bunny_small: largest / median M_H0 quad area %.2f -> %.2f with balance 20\n", before, after);
   EXPECT_LT(after, 0.8 * before);
   EXPECT_LT(fixtures::one_sided_distance(one.finest, d.mesh, false), 1e-9 * d.mesh.bbox_diagonal());
 }
@@ -659,23 +640,18 @@ TEST(Resample, SnapCreasesPutsFinestVerticesOnBentInputEdges) {
   ASSERT_EQ(f1.points.size(), r2.surface.levels.back().points.size());
   for (std::size_t v = 0; v < f1.points.size(); ++v) ASSERT_EQ(f1.points[v], r2.surface.levels.back().points[v]);
   const int on0 = vertices_on_bent_edges(mesh, f0.points, 10), on1 = vertices_on_bent_edges(mesh, f1.points, 10);
-  std::printf("bunny_small L=4: %d of %zu finest vertices on input edges bent by >= 10 deg without snapping, %d with\n", on0,
-              f0.points.size(), on1);
   EXPECT_GT(on1, on0 + int(f1.points.size()) / 20);
   // still on the input; folded quads are left alone and no move folds one, though a moved
   // vertex may sharpen a dihedral between two finest triangles beyond 120 degrees: at most one
   // such edge more per thousand vertices; the error falls
   EXPECT_LT(fixtures::one_sided_distance(r1.finest, mesh, false), 1e-9 * mesh.bbox_diagonal());
   const int folds0 = fold_edges(r0.finest), folds1 = fold_edges(r1.finest);
-  std::printf("  fold edges %d -> %d\n", folds0, folds1);
   EXPECT_LE(folds1, folds0 + int(f1.points.size()) / 1000);
   const TriangleSoup a = soup_from_mesh(mesh.mesh);
   HausdorffParams hp;
   hp.samples = 100000;
   const auto h0 = hausdorff(a, soup_from_quads(f0.points, f0.faces), hp);
   const auto h1 = hausdorff(a, soup_from_quads(f1.points, f1.faces), hp);
-  std::printf("  Hausdorff max %.4f %% -> %.4f %%, mean %.5f %% -> %.5f %%\n", 100 * h0.max / h0.diag_a,
-              100 * h1.max / h1.diag_a, 100 * h0.mean / h0.diag_a, 100 * h1.mean / h1.diag_a);
   EXPECT_LT(h1.mean, 0.9 * h0.mean);
   EXPECT_LT(h1.forward.max, h0.forward.max);
 }
@@ -689,8 +665,6 @@ TEST(Resample, UntangleRemovesFoldsOnTheSmallBunny) {
   p.snap_creases = 0;  // untangling alone (SnapCreases... checks the snapping after it)
   const auto [r0, r1, r2] = with_option(d, &ResampleParams::untangle, ResampleParams{}.untangle, p);
   const int f0 = fold_edges(r0.finest), f1 = fold_edges(r1.finest);
-  std::printf("bunny_small L=4: fold edges %d without untangling, %d with %d sweeps (input: %d)\n", f0, f1,
-              ResampleParams{}.untangle, fold_edges(mesh));
   EXPECT_EQ(fold_edges(mesh), 0);
   EXPECT_GT(f0, 0);
   EXPECT_LE(f1, f0 / 2);
@@ -705,7 +679,6 @@ TEST(Resample, UntangleRemovesFoldsOnTheSmallBunny) {
   hp.samples = 100000;
   const auto h0 = hausdorff(a, soup_from_quads(r0.surface.levels.back().points, r0.surface.levels.back().faces), hp);
   const auto h1 = hausdorff(a, soup_from_quads(fin.points, fin.faces), hp);
-  std::printf("  Hausdorff %.4f %% -> %.4f %%\n", 100 * h0.max / h0.diag_a, 100 * h1.max / h1.diag_a);
   EXPECT_LE(h1.max, h0.max * (1 + 1e-9));
 }
 

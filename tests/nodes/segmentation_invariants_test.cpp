@@ -59,10 +59,6 @@ TEST_P(Segmentation, InvariantsHold) {
     for (const auto& s : *v) test_side.insert(std::stoi(s.substr(7)));
   for (int i : test_side)
     EXPECT_FALSE(r.status[i].ok()) << cs.file << ": region " << i << " fails a test-side check but cleanup passed it";
-  std::printf("RESULT %-24s F=%zu features=%zu P_N=%d seeds=%zu P_S=%d cleaned=%d rounds=%d failing=%d "
-              "(test-side R1 %zu R2 %zu R3 %zu)\n",
-              cs.file, m.num_faces(), features.edges.size(), pn.num_regions, g.seeds.size(), ps.num_regions,
-              q.num_regions, r.rounds, r.failing, f1.size(), f2.size(), f3.size());
   // after cleanup every region passes R1, R2 and R3, by cleanup's account and by the
   // test-side checkers
   EXPECT_EQ(r.failing, 0) << cs.file << ": " << r.report().data["failures"].dump();
@@ -101,7 +97,6 @@ TEST(Segmentation, BunnyCountsAndFandiskThreads) {
   const Partition ps = spatial_cvt(m, sample_regions(m, pn, nullptr), pn, nullptr);
   EXPECT_GE(ps.num_regions, 60);   // report, Table 1: 155 coarse faces
   EXPECT_LE(ps.num_regions, 400);
-  std::printf("RESULT bunny_closed P_N=%d P_S=%d\n", pn.num_regions, ps.num_regions);
 
   TriMesh f = load_with_openmesh(data_path("fandisk.obj"));
   const FaceField fn = smoothed_normals_for_test(f);
