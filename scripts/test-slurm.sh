@@ -17,12 +17,12 @@ fail() {
 }
 [ "$(id -u)" -eq 0 ] || fail "needs root (it starts munged, slurmctld and slurmd): sudo $0"
 
-"$root/scripts/install-deps.sh" packages.txt packages-slurm.txt
+"$root/scripts/install-deps.sh" packages.txt packages-collections.txt packages-slurm.txt
 patina=${PATINA_BUILD_DIR:-$root/build}/patina
 [ -x "$patina" ] || "$root/scripts/build.sh" --programs
 [ -x "$patina" ] || fail "no $patina"
 for p in munged slurmctld slurmd sbatch scontrol sinfo snakemake; do
-  command -v "$p" >/dev/null || fail "$p is not installed (scripts/packages-slurm.txt, scripts/packages.txt)"
+  command -v "$p" >/dev/null || fail "$p is not installed (scripts/packages-slurm.txt, scripts/packages-collections.txt)"
 done
 
 state=$(mktemp -d /tmp/patina-slurm.XXXXXX)
