@@ -84,10 +84,11 @@ foreach(stage ${PATINA_STAGES})
 endforeach()
 file(GLOB PATINA_NODES_SOURCES CONFIGURE_DEPENDS ${PATINA_NODES_GLOBS})
 add_library(patina_nodes STATIC ${PATINA_NODES_SOURCES})
-# OpenMesh's PropertyT<Vec3uc>::push_back, inlined into the mesh reader, trips GCC's
+# OpenMesh's PropertyT<Vec3uc>::push_back, inlined into the mesh reader and writer, trips GCC's
 # -Wmaybe-uninitialized on a value-initialised temporary inside OpenMesh's header.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(${CMAKE_SOURCE_DIR}/nodes/io/mesh_io.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/nodes/io/mesh_io.cpp ${CMAKE_SOURCE_DIR}/nodes/io/mesh_write.cpp
+    PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 endif()
 target_compile_options(patina_nodes PRIVATE ${PATINA_WARNINGS})
 target_link_libraries(patina_nodes
@@ -138,7 +139,8 @@ if(PATINA_FUZZ)
   # the readers and the nodes and value types the harnesses register (tests/fuzz/fuzz_support.cpp),
   # without the geometry kernels: instrumented builds are slow
   add_library(patina_fuzz_readers STATIC ${PATINA_FRAMEWORK_SOURCES}
-    ${CMAKE_SOURCE_DIR}/nodes/io/mesh_io.cpp ${CMAKE_SOURCE_DIR}/nodes/io/mesh_file_checks.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/io/mesh_io.cpp ${CMAKE_SOURCE_DIR}/nodes/io/mesh_repair.cpp
+    ${CMAKE_SOURCE_DIR}/nodes/io/mesh_write.cpp ${CMAKE_SOURCE_DIR}/nodes/io/mesh_file_checks.cpp
     ${CMAKE_SOURCE_DIR}/nodes/io/image_io.cpp ${CMAKE_SOURCE_DIR}/nodes/geometry/types.cpp
     ${CMAKE_SOURCE_DIR}/nodes/io/load_constraints.cpp ${CMAKE_SOURCE_DIR}/nodes/segmentation/detect_features.cpp
     ${CMAKE_SOURCE_DIR}/nodes/multires/surface_io.cpp ${CMAKE_SOURCE_DIR}/nodes/multires/analysis.cpp

@@ -203,6 +203,152 @@ bool color_name(const std::string& n) {
          n == "diffuse_blue";
 }
 
+using HeaderTokens = std::vector<std::string_view>;
+
+// the header's second line: the format, and a version OpenMesh reads
+void read_format_line(PlyHeader& h, const HeaderTokens& toks, std::string_view raw, const std::string& at,
+                      const std::string& name) {
+  if (toks.size() != 3 || toks[0] != "format")
+    fail(name, at + ": expected 'format ascii 1.0' (or binary_little_endian / binary_big_endian), got " +
+                   shown(raw) + "; OpenMesh's PLY reader needs the format on the second line");
+  // a version OpenMesh cannot read as a number leaves its stream failed and its header
+  // loop spinning
+  if (!decimal_token(toks[2]))
+    fail(name, at + ": the format version " + shown(toks[2]) + " is not a number; write 'format " +
+                   std::string(toks[1]) + " 1.0'");
+  // ... and so does one too large for its float (the only PLY version is 1.0)
+  const double version = std::strtod(std::string(toks[2]).c_str(), nullptr);
+  if (!(version > 0 && version < 100))
+    fail(name, at + ": the format version " + shown(toks[2]) + " is not a PLY version (PLY has only 1.0); write "
+                   "'format " + std::string(toks[1]) + " 1.0'");
+  if (toks[1] == "ascii") {
+  } else if (toks[1] == "binary_little_endian") {
+    h.binary = true;
+  } else if (toks[1] == "binary_big_endian") {
+    h.binary = h.big_endian = true;
+  } else {
+    fail(name, at + ": unknown PLY format " + shown(toks[1]) +
+                   " (expected ascii, binary_little_endian or binary_big_endian)");
+  }
+}
+
+// an 'element NAME COUNT' line: one vertex and one face element at most (face_index: the face
+// element's place among the elements)
+void read_element_line(PlyHeader& h, const HeaderTokens& toks, std::string_view raw, const std::string& at,
+                       const std::string& name, int line_no, bool& seen_vertex, bool& seen_face,
+                       std::size_t& face_index) {
+  if (toks.size() != 3)
+    fail(name, at + ": expected 'element NAME COUNT', got " + shown(raw));
+  PlyElement el;
+  el.name = std::string(toks[1]);
+  el.line = line_no;
+  long long c = 0;
+  if (!integer_token(toks[2], &c) || toks[2][0] == '-' || toks[2][0] == '+' || c > 0xffffffffLL)
+    fail(name, at + ": element '" + el.name + "' has count " + shown(toks[2]) +
+                   "; expected a whole number from 0 to 4294967295");
+  el.count = u64(c);
+  if (el.name == "vertex") {
+    if (seen_vertex) fail(name, at + ": a second 'element vertex'; a PLY file has one vertex element");
+    seen_vertex = true;
+  } else if (el.name == "face") {
+    if (seen_face) fail(name, at + ": a second 'element face'; a PLY file has one face element");
+    seen_face = true;
+    face_index = h.elements.size();
+  }
+  h.elements.push_back(std::move(el));
+}
+
+// a 'property list COUNT_TYPE VALUE_TYPE NAME' line of element el, as OpenMesh's PLY reader
+// reads it
+void read_list_property(const PlyHeader& h, const PlyElement& el, PlyProp& p, const HeaderTokens& toks,
+                        std::string_view raw, const std::string& at, const std::string& name,
+                        std::size_t face_index) {
+  if (toks.size() != 5)
+    fail(name, at + ": expected 'property list COUNT_TYPE VALUE_TYPE NAME', got " + shown(raw));
+  p.list = true;
+  p.count_type = ply_type(toks[2]);
+  p.type = ply_type(toks[3]);
+  p.name = std::string(toks[4]);
+  // OpenMesh's reader reads list counts of these types only
+  if (toks[2] != "uchar" && toks[2] != "uint8" && toks[2] != "uint16" && toks[2] != "int")
+    fail(name, at + ": list count type " + shown(toks[2]) + " of property '" + p.name +
+                   "' is not read by OpenMesh's PLY reader; use uchar, uint8, uint16 or int");
+  if (p.type == PlyType::Unknown)
+    fail(name, at + ": unknown value type " + shown(toks[3]) + " of list property '" + p.name +
+                   "' (types: char uchar short ushort int uint float double, or int8 ... float64)");
+  const bool indices = el.name == "face" && (p.name == "vertex_indices" || p.name == "vertex_index");
+  const bool before_faces = face_index == std::size_t(-1) || h.elements.size() - 1 <= face_index;
+  if (indices) {
+    if (!el.props.empty())
+      fail(name, at + ": '" + p.name + "' must be the first property of element 'face' (OpenMesh's reader "
+                     "drops the properties declared before it and then misreads every face)");
+    if (is_float(p.type))
+      fail(name, at + ": vertex indices of type " + shown(toks[3]) + "; indices must be an integer type (int)");
+    p.read = Read::Unsigned;
+  } else if (before_faces) {
+    // read without custom properties, OpenMesh takes any other list for a single value and
+    // misreads every value after it (a texture coordinate can become a face's vertex count
+    // of four billion)
+    fail(name, at + ": list property '" + p.name + "' of element '" + el.name +
+                   "' cannot be read by OpenMesh's PLY reader (it reads one value where the list has many, "
+                   "and lists only as the faces' vertex_indices); remove it, or for per-corner texture "
+                   "coordinates save the mesh as OBJ with its MTL");
+  }
+}
+
+// a 'property TYPE NAME' line of element el, as OpenMesh's PLY reader reads it
+void read_scalar_property(const PlyHeader& h, const PlyElement& el, PlyProp& p, const HeaderTokens& toks,
+                          std::string_view raw, const std::string& at, const std::string& name) {
+  if (toks.size() != 3) fail(name, at + ": expected 'property TYPE NAME', got " + shown(raw));
+  // OpenMesh accepts the type on either side of the name
+  PlyType t1 = ply_type(toks[1]), t2 = ply_type(toks[2]);
+  p.type = t1 != PlyType::Unknown ? t1 : t2;
+  p.name = std::string(t1 != PlyType::Unknown ? toks[2] : toks[1]);
+  if (p.type == PlyType::Unknown)
+    fail(name, at + ": unknown property type in " + shown(raw) +
+                   " (types: char uchar short ushort int uint float double, or int8 ... float64)");
+  const bool vertex = el.name == "vertex", face = el.name == "face";
+  const bool coord = vertex && (p.name == "x" || p.name == "y" || p.name == "z" || p.name == "nx" ||
+                                p.name == "ny" || p.name == "nz" || p.name == "u" || p.name == "v" ||
+                                p.name == "s" || p.name == "t");
+  const bool color = (vertex && color_name(p.name)) ||
+                     (face && (p.name == "red" || p.name == "green" || p.name == "blue" || p.name == "alpha"));
+  if (coord) {
+    if (h.binary && !is_float(p.type))
+      fail(name, at + ": vertex property '" + p.name + "' of type " + shown(toks[1]) +
+                     "; OpenMesh's binary PLY reader reads it only as float or double");
+    p.read = Read::Float;
+  } else if (color) {
+    if (h.binary && p.type == PlyType::F64)
+      fail(name, at + ": color property '" + p.name + "' of type double; OpenMesh's binary PLY reader reads "
+                     "colors as uchar (or another integer type) or float");
+    p.read = is_float(p.type) ? Read::Float : Read::Int;
+  } else if (face && p.name == "texnumber") {
+    if (is_float(p.type)) fail(name, at + ": 'texnumber' of type " + shown(toks[1]) + "; use an integer type");
+    p.read = Read::Unsigned;
+  }
+}
+
+// what the reader needs of the vertex element, and properties for every element with items
+void check_elements(const PlyHeader& h, const std::string& name) {
+  const PlyElement* vertex = nullptr;
+  for (auto& el : h.elements)
+    if (el.name == "vertex") vertex = &el;
+  if (!vertex) fail(name, "the header declares no 'element vertex'; a mesh needs vertices");
+  for (const char* axis : {"x", "y", "z"}) {
+    int n = 0;
+    for (auto& p : vertex->props) n += !p.list && p.name == axis;
+    if (n != 1)
+      fail(name, "line " + std::to_string(vertex->line) + ": element 'vertex' has " + std::to_string(n) +
+                     " properties named '" + axis + "'; it needs exactly one each of x, y and z");
+  }
+  for (auto& el : h.elements)
+    if (el.count > 0 && el.props.empty())
+      fail(name, "line " + std::to_string(el.line) + ": element '" + el.name + "' declares " +
+                     std::to_string(el.count) + " items but no properties; remove it or declare its properties");
+}
+
+
 PlyHeader parse_ply_header(std::string_view b, const std::string& name) {
   PlyHeader h;
   std::size_t pos = 0;
@@ -232,28 +378,7 @@ PlyHeader parse_ply_header(std::string_view b, const std::string& name) {
       if (toks.size() != 1 || (toks[0] != "ply" && toks[0] != "PLY"))
         fail(name, "not a PLY file: line 1 is " + shown(raw) + ", expected 'ply'; check the file's format");
     } else if (line_no == 2) {
-      if (toks.size() != 3 || toks[0] != "format")
-        fail(name, at + ": expected 'format ascii 1.0' (or binary_little_endian / binary_big_endian), got " +
-                       shown(raw) + "; OpenMesh's PLY reader needs the format on the second line");
-      // a version OpenMesh cannot read as a number leaves its stream failed and its header
-      // loop spinning
-      if (!decimal_token(toks[2]))
-        fail(name, at + ": the format version " + shown(toks[2]) + " is not a number; write 'format " +
-                       std::string(toks[1]) + " 1.0'");
-      // ... and so does one too large for its float (the only PLY version is 1.0)
-      const double version = std::strtod(std::string(toks[2]).c_str(), nullptr);
-      if (!(version > 0 && version < 100))
-        fail(name, at + ": the format version " + shown(toks[2]) + " is not a PLY version (PLY has only 1.0); write "
-                       "'format " + std::string(toks[1]) + " 1.0'");
-      if (toks[1] == "ascii") {
-      } else if (toks[1] == "binary_little_endian") {
-        h.binary = true;
-      } else if (toks[1] == "binary_big_endian") {
-        h.binary = h.big_endian = true;
-      } else {
-        fail(name, at + ": unknown PLY format " + shown(toks[1]) +
-                       " (expected ascii, binary_little_endian or binary_big_endian)");
-      }
+      read_format_line(h, toks, raw, at, name);
     } else if (toks.empty() || toks[0] == "comment") {
       // comments and blank lines carry nothing
     } else if (toks[0] == "obj_info") {
@@ -263,92 +388,14 @@ PlyHeader parse_ply_header(std::string_view b, const std::string& name) {
           fail(name, at + ": an obj_info line containing the word " + shown(toks[i]) +
                          " is read as a header keyword by OpenMesh's PLY reader; make it a 'comment' line");
     } else if (toks[0] == "element") {
-      if (toks.size() != 3)
-        fail(name, at + ": expected 'element NAME COUNT', got " + shown(raw));
-      PlyElement el;
-      el.name = std::string(toks[1]);
-      el.line = line_no;
-      long long c = 0;
-      if (!integer_token(toks[2], &c) || toks[2][0] == '-' || toks[2][0] == '+' || c > 0xffffffffLL)
-        fail(name, at + ": element '" + el.name + "' has count " + shown(toks[2]) +
-                       "; expected a whole number from 0 to 4294967295");
-      el.count = u64(c);
-      if (el.name == "vertex") {
-        if (seen_vertex) fail(name, at + ": a second 'element vertex'; a PLY file has one vertex element");
-        seen_vertex = true;
-      } else if (el.name == "face") {
-        if (seen_face) fail(name, at + ": a second 'element face'; a PLY file has one face element");
-        seen_face = true;
-        face_index = h.elements.size();
-      }
-      h.elements.push_back(std::move(el));
+      read_element_line(h, toks, raw, at, name, line_no, seen_vertex, seen_face, face_index);
     } else if (toks[0] == "property") {
       if (h.elements.empty())
         fail(name, at + ": 'property' before any 'element' line; declare the element first");
       PlyElement& el = h.elements.back();
       PlyProp p;
-      if (toks.size() >= 2 && toks[1] == "list") {
-        if (toks.size() != 5)
-          fail(name, at + ": expected 'property list COUNT_TYPE VALUE_TYPE NAME', got " + shown(raw));
-        p.list = true;
-        p.count_type = ply_type(toks[2]);
-        p.type = ply_type(toks[3]);
-        p.name = std::string(toks[4]);
-        // OpenMesh's reader reads list counts of these types only
-        if (toks[2] != "uchar" && toks[2] != "uint8" && toks[2] != "uint16" && toks[2] != "int")
-          fail(name, at + ": list count type " + shown(toks[2]) + " of property '" + p.name +
-                         "' is not read by OpenMesh's PLY reader; use uchar, uint8, uint16 or int");
-        if (p.type == PlyType::Unknown)
-          fail(name, at + ": unknown value type " + shown(toks[3]) + " of list property '" + p.name +
-                         "' (types: char uchar short ushort int uint float double, or int8 ... float64)");
-        const bool indices = el.name == "face" && (p.name == "vertex_indices" || p.name == "vertex_index");
-        const bool before_faces = face_index == std::size_t(-1) || h.elements.size() - 1 <= face_index;
-        if (indices) {
-          if (!el.props.empty())
-            fail(name, at + ": '" + p.name + "' must be the first property of element 'face' (OpenMesh's reader "
-                           "drops the properties declared before it and then misreads every face)");
-          if (is_float(p.type))
-            fail(name, at + ": vertex indices of type " + shown(toks[3]) + "; indices must be an integer type (int)");
-          p.read = Read::Unsigned;
-        } else if (before_faces) {
-          // read without custom properties, OpenMesh takes any other list for a single value and
-          // misreads every value after it (a texture coordinate can become a face's vertex count
-          // of four billion)
-          fail(name, at + ": list property '" + p.name + "' of element '" + el.name +
-                         "' cannot be read by OpenMesh's PLY reader (it reads one value where the list has many, "
-                         "and lists only as the faces' vertex_indices); remove it, or for per-corner texture "
-                         "coordinates save the mesh as OBJ with its MTL");
-        }
-      } else {
-        if (toks.size() != 3) fail(name, at + ": expected 'property TYPE NAME', got " + shown(raw));
-        // OpenMesh accepts the type on either side of the name
-        PlyType t1 = ply_type(toks[1]), t2 = ply_type(toks[2]);
-        p.type = t1 != PlyType::Unknown ? t1 : t2;
-        p.name = std::string(t1 != PlyType::Unknown ? toks[2] : toks[1]);
-        if (p.type == PlyType::Unknown)
-          fail(name, at + ": unknown property type in " + shown(raw) +
-                         " (types: char uchar short ushort int uint float double, or int8 ... float64)");
-        const bool vertex = el.name == "vertex", face = el.name == "face";
-        const bool coord = vertex && (p.name == "x" || p.name == "y" || p.name == "z" || p.name == "nx" ||
-                                      p.name == "ny" || p.name == "nz" || p.name == "u" || p.name == "v" ||
-                                      p.name == "s" || p.name == "t");
-        const bool color = (vertex && color_name(p.name)) ||
-                           (face && (p.name == "red" || p.name == "green" || p.name == "blue" || p.name == "alpha"));
-        if (coord) {
-          if (h.binary && !is_float(p.type))
-            fail(name, at + ": vertex property '" + p.name + "' of type " + shown(toks[1]) +
-                           "; OpenMesh's binary PLY reader reads it only as float or double");
-          p.read = Read::Float;
-        } else if (color) {
-          if (h.binary && p.type == PlyType::F64)
-            fail(name, at + ": color property '" + p.name + "' of type double; OpenMesh's binary PLY reader reads "
-                           "colors as uchar (or another integer type) or float");
-          p.read = is_float(p.type) ? Read::Float : Read::Int;
-        } else if (face && p.name == "texnumber") {
-          if (is_float(p.type)) fail(name, at + ": 'texnumber' of type " + shown(toks[1]) + "; use an integer type");
-          p.read = Read::Unsigned;
-        }
-      }
+      if (toks.size() >= 2 && toks[1] == "list") read_list_property(h, el, p, toks, raw, at, name, face_index);
+      else read_scalar_property(h, el, p, toks, raw, at, name);
       el.props.push_back(std::move(p));
     } else if (toks[0] == "end_header") {
       if (toks.size() != 1) fail(name, at + ": 'end_header' followed by " + shown(raw));
@@ -373,22 +420,7 @@ PlyHeader parse_ply_header(std::string_view b, const std::string& name) {
     prev_crlf = crlf;
     pos = next;
   }
-  // what the reader needs of the vertex element
-  const PlyElement* vertex = nullptr;
-  for (auto& el : h.elements)
-    if (el.name == "vertex") vertex = &el;
-  if (!vertex) fail(name, "the header declares no 'element vertex'; a mesh needs vertices");
-  for (const char* axis : {"x", "y", "z"}) {
-    int n = 0;
-    for (auto& p : vertex->props) n += !p.list && p.name == axis;
-    if (n != 1)
-      fail(name, "line " + std::to_string(vertex->line) + ": element 'vertex' has " + std::to_string(n) +
-                     " properties named '" + axis + "'; it needs exactly one each of x, y and z");
-  }
-  for (auto& el : h.elements)
-    if (el.count > 0 && el.props.empty())
-      fail(name, "line " + std::to_string(el.line) + ": element '" + el.name + "' declares " +
-                     std::to_string(el.count) + " items but no properties; remove it or declare its properties");
+  check_elements(h, name);
   return h;
 }
 
