@@ -321,6 +321,51 @@ static void run_in_dependency_order(const std::vector<std::string>& order, std::
   });
 }
 
+// Runs node `id`'s kernel on its inputs and keeps the result in s.value and, unless the node has
+// side effects, in the cache; a failure is recorded in s.run.
+static void compute_node(const std::string& id, State& s, std::map<std::string, ValuePtr> inputs,
+                         const ExecOptions& opt, const Registry& registry, const Cache& cache, Watchdog& watchdog) {
+  RunContext ctx(id, opt.progress, opt.out_dir);
+  const auto ts = Clock::now();
+  auto watch = watchdog.start(id, s.run.type);
+  try {
+    NodeOutputs out = s.spec->run(NodeInputs(std::move(inputs)), s.decl->params, ctx);
+    for (const auto& o : s.spec->outputs)
+      if (!out.count(o.name) || !out.at(o.name))
+        throw GraphError("internal: node type '" + s.run.type + "' produced no value for output '" + o.name + "'");
+    watchdog.stop(watch);
+    s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
+    if (!s.spec->side_effect) {
+      try {
+        cache.store(s.run.key, s.run.type, id, out, registry);
+      } catch (const std::bad_alloc&) {
+        s.run.warning = "not cached: out of memory while encoding the entry";
+      } catch (const IoError& e) {
+        // The value is good; only the cache could not keep it (full disk, read-only
+        // folder). The run goes on; the next one recomputes this node.
+        s.run.warning = std::string("not cached: ") + e.what();
+      }
+      if (!s.run.warning.empty() && opt.progress) {
+        std::lock_guard l2(g_stderr_mutex);
+        std::fprintf(stderr, "warning: node '%s': %s\n", id.c_str(), s.run.warning.c_str());
+      }
+    }
+    s.value = std::move(out);
+    s.partial = false;
+  } catch (const std::bad_alloc& e) {
+    watchdog.stop(watch);
+    s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
+    s.run.status = NodeStatus::Failed;
+    s.run.error = out_of_memory_message(e);
+  } catch (const std::exception& e) {
+    watchdog.stop(watch);
+    s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
+    s.run.status = NodeStatus::Failed;
+    s.run.error = e.what();
+    s.run.bad_input = dynamic_cast<const InvalidInput*>(&e) != nullptr;
+  }
+}
+
 RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
   auto t0 = Clock::now();
   std::optional<tbb::global_control> limit;
@@ -405,45 +450,7 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
       }
       inputs[port] = u.value->at(w.port);
     }
-    RunContext ctx(id, opt.progress, opt.out_dir);
-    ts = Clock::now();
-    auto watch = watchdog.start(id, s.run.type);
-    try {
-      NodeOutputs out = s.spec->run(NodeInputs(std::move(inputs)), s.decl->params, ctx);
-      for (const auto& o : s.spec->outputs)
-        if (!out.count(o.name) || !out.at(o.name))
-          throw GraphError("internal: node type '" + s.run.type + "' produced no value for output '" + o.name + "'");
-      watchdog.stop(watch);
-      s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
-      if (!s.spec->side_effect) {
-        try {
-          cache_.store(s.run.key, s.run.type, id, out, registry_);
-        } catch (const std::bad_alloc&) {
-          s.run.warning = "not cached: out of memory while encoding the entry";
-        } catch (const IoError& e) {
-          // The value is good; only the cache could not keep it (full disk, read-only
-          // folder). The run goes on; the next one recomputes this node.
-          s.run.warning = std::string("not cached: ") + e.what();
-        }
-        if (!s.run.warning.empty() && opt.progress) {
-          std::lock_guard l2(g_stderr_mutex);
-          std::fprintf(stderr, "warning: node '%s': %s\n", id.c_str(), s.run.warning.c_str());
-        }
-      }
-      s.value = std::move(out);
-      s.partial = false;
-    } catch (const std::bad_alloc& e) {
-      watchdog.stop(watch);
-      s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
-      s.run.status = NodeStatus::Failed;
-      s.run.error = out_of_memory_message(e);
-    } catch (const std::exception& e) {
-      watchdog.stop(watch);
-      s.run.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
-      s.run.status = NodeStatus::Failed;
-      s.run.error = e.what();
-      s.run.bad_input = dynamic_cast<const InvalidInput*>(&e) != nullptr;
-    }
+    compute_node(id, s, std::move(inputs), opt, registry_, cache_, watchdog);
   };
 
   auto process = [&](const std::string& id) {
