@@ -54,44 +54,55 @@ struct Side {
   bool forward;
 };
 
-}  // namespace
+// The state extract_coarse_mesh builds step by step: per halfedge its region label, per edge
+// whether it is cut (between regions) and sharp (a constraint), the regions' boundary loops, the
+// corners, and the chains between corners with the sides of each loop.
+struct Extraction {
+  const OMesh& M;
+  const Partition& partition;
+  const std::string& at;
+  const int nF, nE, nV, nH, nR;
+  ExtractStats& stats;
+  std::vector<int> lab;
+  std::vector<char> cut, sharp;
+  std::vector<std::vector<int>> loops;
+  std::vector<std::vector<int>> region_loops;
+  std::vector<int> region_faces;
+  std::vector<char> is_corner;
+  std::vector<Chain> chains;
+  std::vector<std::vector<Side>> loop_sides;
+  std::vector<int> chain_of_edge;
 
-PolyMesh extract_coarse_mesh(const TriMesh& mesh, const Partition& partition,
-                             const Constraints* constraints, const ExtractParams& params,
-                             ExtractStats* stats_out) {
-  const OMesh& M = mesh.mesh;
-  const std::string at = where(mesh);
-  const int nF = int(M.n_faces()), nE = int(M.n_edges()), nV = int(M.n_vertices()),
-            nH = int(M.n_halfedges());
-  ExtractStats stats;
-  if (nF == 0) throw InvalidInput(at + ": the mesh has no faces; load a non-empty mesh");
-  if (int(partition.labels.size()) != nF)
-    throw InvalidInput(at + ": partition has " + std::to_string(partition.labels.size()) +
-                       " labels but the mesh has " + std::to_string(nF) +
-                       " faces; the partition must come from this mesh");
-  const int nR = partition.num_regions;
-  for (int f = 0; f < nF; ++f) {
-    const int l = partition.labels[f];
-    if (l < 0 || l >= nR)
-      throw InvalidInput(at + ": face " + std::to_string(f) + " has region label " +
-                         std::to_string(l) + ", outside [0, " + std::to_string(nR) +
-                         "); every face must be labelled");
+  Vec3 pt(int v) const { return M.point(VH(v)); }
+  int from_v(int h) const { return M.from_vertex_handle(HH(h)).idx(); }
+  int to_v(int h) const { return M.to_vertex_handle(HH(h)).idx(); }
+  // interior vertex of a chain farthest from its ends (farthest_from_ends, shared with cleanup)
+  int split_vertex(const Chain& c) const {
+    std::vector<Vec3> pts{pt(from_v(c.hes[0]))};
+    for (int h : c.hes) pts.push_back(pt(to_v(h)));
+    const int i = farthest_from_ends(pts);
+    return i < 0 ? -1 : from_v(c.hes[i]);
   }
-  extract_params().check(params);
-  for (auto fh : M.faces())
-    if (M.valence(fh) != 3)
-      throw InvalidInput(at + ": face " + std::to_string(fh.idx()) + " has " +
-                         std::to_string(M.valence(fh)) + " vertices; extract needs triangles");
 
-  input_topology(M, stats.input_euler, stats.input_boundary_loops);
+  void label_halfedges(const Constraints* constraints, const ExtractParams& params);
+  void check_connected() const;
+  void check_disks();
+  void find_corners(const ExtractParams& params);
+  void build_chains(const ExtractParams& params);
+  PolyMesh assemble() const;
+  void check_coarse(PolyMesh& out) const;
+};
 
-  // Label of the face of each halfedge (-1 = mesh boundary); cut edges separate two labels.
-  std::vector<int> lab(nH);
+
+// the label of the face of each halfedge (-1 = mesh boundary); cut edges separate two labels
+void Extraction::label_halfedges(const Constraints* constraints, const ExtractParams& params) {
+  lab.resize(nH);
   for (int h = 0; h < nH; ++h) {
     const FH fh = M.face_handle(HH(h));
     lab[h] = fh.is_valid() ? partition.labels[fh.idx()] : -1;
   }
-  std::vector<char> cut(nE), sharp(nE, 0);
+  cut.resize(nE);
+  sharp.assign(nE, 0);
   for (int e = 0; e < nE; ++e) cut[e] = lab[2 * e] != lab[2 * e + 1];
   if (constraints) {
     for (const auto& ce : constraints->edges) {
@@ -114,39 +125,43 @@ PolyMesh extract_coarse_mesh(const TriMesh& mesh, const Partition& partition,
       }
     }
   }
+}
 
-  // Regions must be connected: flood faces across uncut edges.
-  {
-    std::vector<int> comp(nF, -1), region_comp(nR, -1), region_face(nR, -1);
-    std::vector<int> stack;
-    int ncomp = 0;
-    for (int f0 = 0; f0 < nF; ++f0) {
-      if (comp[f0] >= 0) continue;
-      const int r = partition.labels[f0];
-      if (region_comp[r] >= 0)
-        throw InvalidInput(at + ": region " + std::to_string(r) + " is not connected (faces " +
-                           std::to_string(region_face[r]) + " and " + std::to_string(f0) +
-                           " lie in separate pieces); run cleanup, which makes regions connected");
-      region_comp[r] = ncomp;
-      region_face[r] = f0;
-      comp[f0] = ncomp;
-      stack.assign(1, f0);
-      while (!stack.empty()) {
-        const int f = stack.back();
-        stack.pop_back();
-        for (auto hh : M.fh_range(FH(f))) {
-          if (cut[hh.idx() >> 1]) continue;
-          const int g = M.face_handle(M.opposite_halfedge_handle(hh)).idx();
-          if (comp[g] < 0) {
-            comp[g] = ncomp;
-            stack.push_back(g);
-          }
+// regions must be connected: flood faces across uncut edges
+void Extraction::check_connected() const {
+  std::vector<int> comp(nF, -1), region_comp(nR, -1), region_face(nR, -1);
+  std::vector<int> stack;
+  int ncomp = 0;
+  for (int f0 = 0; f0 < nF; ++f0) {
+    if (comp[f0] >= 0) continue;
+    const int r = partition.labels[f0];
+    if (region_comp[r] >= 0)
+      throw InvalidInput(at + ": region " + std::to_string(r) + " is not connected (faces " +
+                         std::to_string(region_face[r]) + " and " + std::to_string(f0) +
+                         " lie in separate pieces); run cleanup, which makes regions connected");
+    region_comp[r] = ncomp;
+    region_face[r] = f0;
+    comp[f0] = ncomp;
+    stack.assign(1, f0);
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      for (auto hh : M.fh_range(FH(f))) {
+        if (cut[hh.idx() >> 1]) continue;
+        const int g = M.face_handle(M.opposite_halfedge_handle(hh)).idx();
+        if (comp[g] < 0) {
+          comp[g] = ncomp;
+          stack.push_back(g);
         }
       }
-      ++ncomp;
     }
+    ++ncomp;
   }
+}
 
+// every region a disk: one boundary loop (followed along its faces' orientation) and Euler
+// characteristic 1
+void Extraction::check_disks() {
   // Euler characteristic of each region (a disk has 1).
   std::vector<int> reuler(nR, 0);
   for (int f = 0; f < nF; ++f) reuler[partition.labels[f]] += 1;
@@ -175,8 +190,7 @@ PolyMesh extract_coarse_mesh(const TriMesh& mesh, const Partition& partition,
     while (!cut[h1.idx() >> 1]) h1 = M.next_halfedge_handle(M.opposite_halfedge_handle(h1));
     return h1.idx();
   };
-  std::vector<std::vector<int>> loops;
-  std::vector<std::vector<int>> region_loops(nR);
+  region_loops.resize(nR);
   {
     std::vector<char> visited(nH, 0);
     std::vector<int> stamp(nV, -1);
@@ -201,7 +215,7 @@ PolyMesh extract_coarse_mesh(const TriMesh& mesh, const Partition& partition,
       loops.push_back(std::move(loop));
     }
   }
-  std::vector<int> region_faces(nR, 0);
+  region_faces.assign(nR, 0);
   for (int f = 0; f < nF; ++f) region_faces[partition.labels[f]]++;
   for (int r = 0; r < nR; ++r) {
     if (region_faces[r] == 0) continue;
@@ -220,54 +234,46 @@ PolyMesh extract_coarse_mesh(const TriMesh& mesh, const Partition& partition,
       throw InvalidInput(at + ": " + rn + " is not a disk (Euler characteristic " +
                          std::to_string(reuler[r]) + ", a handle inside it); run cleanup (R2 disk topology)");
   }
+}
 
-  // Corners.
-  std::vector<char> is_corner(nV, 0);
-  {
-    const double cos_max = std::cos(params.constraint_corner_deg * M_PI / 180.0);
-    for (auto vh : M.vertices()) {
-      int deg = 0, e0 = -1, e1 = -1;
-      for (auto hh : M.voh_range(vh)) {
-        const int e = hh.idx() >> 1;
-        if (!cut[e]) continue;
-        (deg == 0 ? e0 : e1) = e;
-        ++deg;
-      }
-      if (deg >= 3) {
+// corners: vertices on three or more cut edges, where a constraint chain begins or ends, or
+// where a constraint chain turns by more than constraint_corner_deg
+void Extraction::find_corners(const ExtractParams& params) {
+  is_corner.assign(nV, 0);
+  const double cos_max = std::cos(params.constraint_corner_deg * M_PI / 180.0);
+  for (auto vh : M.vertices()) {
+    int deg = 0, e0 = -1, e1 = -1;
+    for (auto hh : M.voh_range(vh)) {
+      const int e = hh.idx() >> 1;
+      if (!cut[e]) continue;
+      (deg == 0 ? e0 : e1) = e;
+      ++deg;
+    }
+    if (deg >= 3) {
+      is_corner[vh.idx()] = 1;
+    } else if (deg == 2) {
+      if (sharp[e0] != sharp[e1]) {
         is_corner[vh.idx()] = 1;
-      } else if (deg == 2) {
-        if (sharp[e0] != sharp[e1]) {
-          is_corner[vh.idx()] = 1;
-        } else if (sharp[e0] && params.constraint_corner_deg < 180) {
-          const Vec3 p = M.point(vh);
-          auto other = [&](int e) {
-            const HH h = M.halfedge_handle(OMesh::EdgeHandle(e), 0);
-            const VH a = M.from_vertex_handle(h), b = M.to_vertex_handle(h);
-            return M.point(a == vh ? b : a);
-          };
-          Vec3 d0 = p - other(e0), d1 = other(e1) - p;  // turning angle between d0 and d1
-          const double n0 = d0.norm(), n1 = d1.norm();
-          if (n0 > 0 && n1 > 0 && OpenMesh::dot(d0, d1) / (n0 * n1) < cos_max) is_corner[vh.idx()] = 1;
-        }
+      } else if (sharp[e0] && params.constraint_corner_deg < 180) {
+        const Vec3 p = M.point(vh);
+        auto other = [&](int e) {
+          const HH h = M.halfedge_handle(OMesh::EdgeHandle(e), 0);
+          const VH a = M.from_vertex_handle(h), b = M.to_vertex_handle(h);
+          return M.point(a == vh ? b : a);
+        };
+        Vec3 d0 = p - other(e0), d1 = other(e1) - p;  // turning angle between d0 and d1
+        const double n0 = d0.norm(), n1 = d1.norm();
+        if (n0 > 0 && n1 > 0 && OpenMesh::dot(d0, d1) / (n0 * n1) < cos_max) is_corner[vh.idx()] = 1;
       }
     }
   }
+}
 
   // Chains between corners; insert corners until every chain joins two distinct corners, no
   // two chains join the same pair and every region has at least three corners.
-  std::vector<Chain> chains;
-  std::vector<std::vector<Side>> loop_sides(loops.size());
-  std::vector<int> chain_of_edge(nE, -1);
-  auto pt = [&](int v) { return M.point(VH(v)); };
-  auto from_v = [&](int h) { return M.from_vertex_handle(HH(h)).idx(); };
-  auto to_v = [&](int h) { return M.to_vertex_handle(HH(h)).idx(); };
-  // interior vertex of a chain farthest from its ends (farthest_from_ends, shared with cleanup)
-  auto split_vertex = [&](const Chain& c) {
-    std::vector<Vec3> pts{pt(from_v(c.hes[0]))};
-    for (int h : c.hes) pts.push_back(pt(to_v(h)));
-    const int i = farthest_from_ends(pts);
-    return i < 0 ? -1 : from_v(c.hes[i]);
-  };
+void Extraction::build_chains(const ExtractParams& params) {
+  loop_sides.resize(loops.size());
+  chain_of_edge.assign(nE, -1);
   double ref_length = -1;  // median chain length before the long-edge rule
   for (int iter = 0;; ++iter) {
     if (iter > 1000) throw InvalidInput(at + ": could not place coarse corners (internal limit)");
@@ -388,8 +394,10 @@ PolyMesh extract_coarse_mesh(const TriMesh& mesh, const Partition& partition,
       }
     }
   }
+}
 
-  // Assemble M_B.
+// M_B: a coarse vertex per corner that ends a chain, a face per region, an edge per chain
+PolyMesh Extraction::assemble() const {
   PolyMesh out;
   out.input_vertices = nV;
   std::vector<int> cv(nV, -1);
@@ -432,8 +440,11 @@ PolyMesh extract_coarse_mesh(const TriMesh& mesh, const Partition& partition,
     e.boundary = lab[c.hes[0] ^ 1] < 0;
     e.faces = {face_of_region[c.region_fwd], c.region_bwd >= 0 ? face_of_region[c.region_bwd] : -1};
   }
+  return out;
+}
 
-  // Validate.
+// M_B is a manifold polygon mesh with the input's Euler characteristic and boundary loops
+void Extraction::check_coarse(PolyMesh& out) const {
   if (std::string msg = check_polymesh(out); !msg.empty())
     throw InvalidInput(at + ": the coarse mesh is not a manifold polygon mesh: " + msg +
                        "; run cleanup on the partition");
@@ -463,6 +474,49 @@ PolyMesh extract_coarse_mesh(const TriMesh& mesh, const Partition& partition,
                        std::to_string(stats.input_euler) + " and " +
                        std::to_string(stats.input_boundary_loops) +
                        "; a region is not a disk or touches a boundary loop more than once; run cleanup");
+}
+
+}  // namespace
+
+PolyMesh extract_coarse_mesh(const TriMesh& mesh, const Partition& partition,
+                             const Constraints* constraints, const ExtractParams& params,
+                             ExtractStats* stats_out) {
+  const OMesh& M = mesh.mesh;
+  const std::string at = where(mesh);
+  const int nF = int(M.n_faces()), nE = int(M.n_edges()), nV = int(M.n_vertices()),
+            nH = int(M.n_halfedges());
+  ExtractStats stats;
+  if (nF == 0) throw InvalidInput(at + ": the mesh has no faces; load a non-empty mesh");
+  if (int(partition.labels.size()) != nF)
+    throw InvalidInput(at + ": partition has " + std::to_string(partition.labels.size()) +
+                       " labels but the mesh has " + std::to_string(nF) +
+                       " faces; the partition must come from this mesh");
+  const int nR = partition.num_regions;
+  for (int f = 0; f < nF; ++f) {
+    const int l = partition.labels[f];
+    if (l < 0 || l >= nR)
+      throw InvalidInput(at + ": face " + std::to_string(f) + " has region label " +
+                         std::to_string(l) + ", outside [0, " + std::to_string(nR) +
+                         "); every face must be labelled");
+  }
+  extract_params().check(params);
+  for (auto fh : M.faces())
+    if (M.valence(fh) != 3)
+      throw InvalidInput(at + ": face " + std::to_string(fh.idx()) + " has " +
+                         std::to_string(M.valence(fh)) + " vertices; extract needs triangles");
+
+  input_topology(M, stats.input_euler, stats.input_boundary_loops);
+
+  Extraction x{M, partition, at, nF, nE, nV, nH, nR, stats, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}};
+  x.label_halfedges(constraints, params);
+  x.check_connected();
+  x.check_disks();
+  x.find_corners(params);
+  // chains between corners; corners are inserted until every chain joins two distinct corners,
+  // no two chains join the same pair and every region has at least three corners
+  x.build_chains(params);
+  PolyMesh out = x.assemble();
+  x.check_coarse(out);
   if (stats_out) *stats_out = stats;
   return out;
 }
