@@ -277,28 +277,8 @@ class Loader {
     return w;
   }
 
-  Graph load(const YAML::Node& root, const fs::path& base_dir, const GraphOverrides& ov) {
-    Graph g;
-    if (!root.IsMap()) {
-      error(root, "a graph file is a map with 'inputs', 'nodes', 'outputs' and 'sweep'");
-      raise();
-    }
-    static const std::set<std::string> top = {"inputs", "nodes", "outputs", "sweep", "description"};
-    YAML::Node inputs, nodes, outputs, sweep;
-    each_pair(root, "section", [&](const std::string& k, const YAML::Node& kn, const YAML::Node& v) {
-      if (!top.count(k)) {
-        std::vector<std::string> known(top.begin(), top.end());
-        auto near = closest_names(k, known, 1);
-        error(kn, "unknown section '" + k + "'" + (near.empty() ? "" : "; did you mean '" + near[0] + "'?") +
-                      " (valid: inputs, nodes, outputs, sweep, description)");
-      }
-      if (k == "inputs") inputs = v;
-      if (k == "nodes") nodes = v;
-      if (k == "outputs") outputs = v;
-      if (k == "sweep") sweep = v;
-    });
-
-    // --- inputs
+  // the graph's inputs, then the --input overrides
+  void load_inputs(Graph& g, const YAML::Node& inputs, const fs::path& base_dir, const GraphOverrides& ov) {
     if (inputs && !inputs.IsNull()) {
       if (!inputs.IsMap()) error(inputs, "'inputs' must map names to file paths");
       else
@@ -347,8 +327,10 @@ class Loader {
         errors_.push_back("--input " + o + ": the graph has no input '" + name + "' (inputs: " + join(names) + ")");
       }
     }
+  }
 
-    // --- nodes
+  // the nodes: type, inputs and parameters of each
+  void load_nodes(Graph& g, const YAML::Node& root, const YAML::Node& nodes) {
     if (!nodes || !nodes.IsMap() || nodes.size() == 0) {
       error(nodes ? nodes : root, "'nodes' must be a non-empty map of node id -> {type, in, params}");
       raise();
@@ -429,8 +411,10 @@ class Loader {
       node_yaml[id] = v;
       g.nodes.push_back(std::move(d));
     });
+  }
 
-    // --- wiring: sources exist, ports exist, types match, required inputs connected
+  // wiring: sources exist, ports exist, types match, required inputs connected
+  void check_wiring(Graph& g) {
     for (auto& d : g.nodes) {
       const NodeSpec* spec = reg_.node(d.type);
       for (auto& [port, w] : d.in) {
@@ -483,8 +467,10 @@ class Loader {
           error(d.loc, "node '" + d.id + "' (" + d.type + "): missing required input '" + p.name + "' (" + p.type +
                            ")");
     }
+  }
 
-    // --- cycles
+  // cycles
+  void check_cycles(const Graph& g) {
     if (!failed()) {
       auto order = g.topological_order();
       if (order.size() < g.nodes.size()) {
@@ -515,8 +501,10 @@ class Loader {
               "cycle in the graph: " + join(cycle, " -> "));
       }
     }
+  }
 
-    // --- outputs
+  // the output files
+  void load_outputs(Graph& g, const YAML::Node& outputs) {
     if (outputs && !outputs.IsNull()) {
       if (!outputs.IsMap()) error(outputs, "'outputs' must map file names to 'node.port'");
       else
@@ -546,17 +534,10 @@ class Loader {
           g.outputs.push_back(OutputDecl{file, *w});
         });
     }
+  }
 
-    // --- --set overrides
-    for (const auto& s : ov.sets) {
-      try {
-        apply_set(g, reg_, s);
-      } catch (const ConfigError& e) {
-        errors_.push_back(e.what());
-      }
-    }
-
-    // --- sweep
+  // the sweep: parameters, inputs, table, reference
+  void load_sweep(Graph& g, const YAML::Node& sweep, const fs::path& base_dir) {
     if (sweep && !sweep.IsNull()) {
       SweepDecl sw;
       sw.loc = loc_of(file_, sweep);
@@ -640,8 +621,10 @@ class Loader {
         });
       g.sweep = std::move(sw);
     }
+  }
 
-    // --- input files exist (after overrides)
+  // input files exist (after overrides)
+  void check_input_files(const Graph& g) {
     for (const auto& in : g.inputs) {
       bool used = false;
       for (const auto& d : g.nodes)
@@ -652,6 +635,44 @@ class Loader {
                           (in.loc.file == "--input" ? "" : " (paths are relative to the graph file's folder)"));
       (void)used;
     }
+  }
+
+  Graph load(const YAML::Node& root, const fs::path& base_dir, const GraphOverrides& ov) {
+    Graph g;
+    if (!root.IsMap()) {
+      error(root, "a graph file is a map with 'inputs', 'nodes', 'outputs' and 'sweep'");
+      raise();
+    }
+    static const std::set<std::string> top = {"inputs", "nodes", "outputs", "sweep", "description"};
+    YAML::Node inputs, nodes, outputs, sweep;
+    each_pair(root, "section", [&](const std::string& k, const YAML::Node& kn, const YAML::Node& v) {
+      if (!top.count(k)) {
+        std::vector<std::string> known(top.begin(), top.end());
+        auto near = closest_names(k, known, 1);
+        error(kn, "unknown section '" + k + "'" + (near.empty() ? "" : "; did you mean '" + near[0] + "'?") +
+                      " (valid: inputs, nodes, outputs, sweep, description)");
+      }
+      if (k == "inputs") inputs = v;
+      if (k == "nodes") nodes = v;
+      if (k == "outputs") outputs = v;
+      if (k == "sweep") sweep = v;
+    });
+
+    load_inputs(g, inputs, base_dir, ov);
+    load_nodes(g, root, nodes);
+    check_wiring(g);
+    check_cycles(g);
+    load_outputs(g, outputs);
+    // --- --set overrides
+    for (const auto& s : ov.sets) {
+      try {
+        apply_set(g, reg_, s);
+      } catch (const ConfigError& e) {
+        errors_.push_back(e.what());
+      }
+    }
+    load_sweep(g, sweep, base_dir);
+    check_input_files(g);
 
     if (failed()) raise();
     return g;
