@@ -333,6 +333,235 @@ std::vector<int> side_chain(const TriMesh& mesh, const Partition& part, const Po
   return chain;
 }
 
+namespace {
+
+// The boundary of cf's chart: the side chains, each by arc length onto its polygon side
+// (`local`: input vertex -> chart vertex; fixed, side_of: per chart vertex, on the boundary and
+// the polygon sides it lies on). Returns the boundary's length in edges.
+std::size_t map_boundary(const TriMesh& mesh, const Partition& part, const PolyMesh& c, int cf,
+                         const std::unordered_map<int, int>& local, RegionChart& ch, std::vector<char>& fixed,
+                         std::vector<std::array<int, 2>>& side_of) {
+  const int k = ch.sides;
+  std::size_t loop_len = 0;
+  for (int i = 0; i < k; ++i) {
+    auto chain = side_chain(mesh, part, c, cf, i);
+    if (chain.front() != c.point_input_vertex[c.faces[cf][i]] ||
+        chain.back() != c.point_input_vertex[c.faces[cf][(i + 1) % k]])
+      throw InvalidInput("parameterize: " + region_name(c, cf) + " side " + std::to_string(i) +
+                         ": the chain does not start and end at the side's corner vertices");
+    std::vector<double> t(chain.size(), 0.0);
+    for (std::size_t j = 1; j < chain.size(); ++j) t[j] = t[j - 1] + (mesh.point(chain[j]) - mesh.point(chain[j - 1])).norm();
+    const double total = t.back();
+    for (std::size_t j = 0; j < chain.size(); ++j) t[j] = total > 0 ? t[j] / total : double(j) / double(chain.size() - 1);
+    t.back() = 1.0;
+    const Vec2 a = ch.corners[i], b = ch.corners[(i + 1) % k];
+    for (std::size_t j = 0; j + 1 < chain.size(); ++j) {
+      auto it = local.find(chain[j]);
+      if (it == local.end())
+        throw InvalidInput("parameterize: " + region_name(c, cf) + ": chain vertex " + std::to_string(chain[j]) +
+                           " of side " + std::to_string(i) + " is not a vertex of the region");
+      if (fixed[it->second])
+        throw InvalidInput("parameterize: " + region_name(c, cf) + ": boundary vertex " + std::to_string(chain[j]) +
+                           " appears twice on the region's boundary (the region is not a disk)");
+      fixed[it->second] = 1;
+      side_of[it->second] = {i, j == 0 ? (i + k - 1) % k : i};
+      ch.uv[it->second] = a * (1.0 - t[j]) + b * t[j];
+      ++loop_len;
+    }
+    ch.side_chain.push_back(std::move(chain));
+    ch.side_t.push_back(std::move(t));
+  }
+  return loop_len;
+}
+
+// disk check: V - E + F = 1 and the region's boundary edges are exactly the loop of loop_len
+// edges; returns how many triangles each edge has
+std::map<std::pair<int, int>, int> check_disk(const PolyMesh& c, int cf, const RegionChart& ch,
+                                              const std::vector<char>& fixed, std::size_t loop_len) {
+  const int nv = int(ch.vertices.size());
+  std::map<std::pair<int, int>, int> edge_count;
+  for (const auto& t : ch.tris)
+    for (int j = 0; j < 3; ++j) {
+      const int a = t[j], b = t[(j + 1) % 3];
+      edge_count[{std::min(a, b), std::max(a, b)}]++;
+    }
+  std::size_t boundary_edges = 0;
+  for (const auto& [e, n] : edge_count) {
+    if (n == 1) {
+      ++boundary_edges;
+      if (!fixed[e.first] || !fixed[e.second])
+        throw InvalidInput("parameterize: " + region_name(c, cf) + " has a boundary edge " +
+                           std::to_string(ch.vertices[e.first]) + "-" + std::to_string(ch.vertices[e.second]) +
+                           " off its side chains (a hole, or chains that miss part of its boundary)");
+    }
+  }
+  const long euler = long(nv) - long(edge_count.size()) + long(ch.tris.size());
+  if (euler != 1 || boundary_edges != loop_len)
+    throw InvalidInput("parameterize: " + region_name(c, cf) + " is not a disk bounded by its chains (Euler " +
+                       "characteristic " + std::to_string(euler) + ", " + std::to_string(boundary_edges) +
+                       " boundary edges, chains of total length " + std::to_string(loop_len) + ")");
+  return edge_count;
+}
+
+// split the dividing edges: interior edges joining two vertices of one polygon side
+void split_dividing_edges(RegionChart& ch, const std::map<std::pair<int, int>, int>& edge_count,
+                          std::vector<char>& fixed, const std::vector<std::array<int, 2>>& side_of) {
+  auto same_side = [&](int a, int b) {
+    for (int x : side_of[a])
+      for (int y : side_of[b])
+        if (x >= 0 && x == y) return true;
+    return false;
+  };
+  std::vector<std::pair<int, int>> dividing;
+  for (const auto& [e, n] : edge_count)
+    if (n == 2 && fixed[e.first] && fixed[e.second] && same_side(e.first, e.second)) dividing.push_back(e);
+  if (!dividing.empty()) {
+    std::map<std::pair<int, int>, std::vector<int>> edge_tris;
+    auto ek = [](int a, int b) { return std::make_pair(std::min(a, b), std::max(a, b)); };
+    auto link = [&](int t) {
+      for (int j = 0; j < 3; ++j) edge_tris[ek(ch.tris[t][j], ch.tris[t][(j + 1) % 3])].push_back(t);
+    };
+    auto unlink = [&](int t) {
+      for (int j = 0; j < 3; ++j) {
+        auto& v = edge_tris[ek(ch.tris[t][j], ch.tris[t][(j + 1) % 3])];
+        v.erase(std::remove(v.begin(), v.end(), t), v.end());
+      }
+    };
+    for (int t = 0; t < int(ch.tris.size()); ++t) link(t);
+    for (const auto& e : dividing) {
+      const std::vector<int> ts = edge_tris[e];
+      const int m = int(ch.vertices.size());
+      ch.vertices.push_back(-1);
+      ch.uv.emplace_back(0, 0);
+      ch.pos.push_back((ch.pos[e.first] + ch.pos[e.second]) * 0.5);
+      fixed.push_back(0);
+      for (int t : ts) {
+        int j = 0;
+        while (ek(ch.tris[t][j], ch.tris[t][(j + 1) % 3]) != e) ++j;
+        const int x = ch.tris[t][j], y = ch.tris[t][(j + 1) % 3], z = ch.tris[t][(j + 2) % 3];
+        const Vec3 bx = ch.face_bary[t][j], by = ch.face_bary[t][(j + 1) % 3], bz = ch.face_bary[t][(j + 2) % 3];
+        const Vec3 bm = (bx + by) * 0.5;
+        unlink(t);
+        ch.tris[t] = {x, m, z};
+        ch.face_bary[t] = {bx, bm, bz};
+        link(t);
+        const int t2 = int(ch.tris.size());
+        ch.tris.push_back({m, y, z});
+        ch.face_bary.push_back({bm, by, bz});
+        ch.faces.push_back(ch.faces[t]);
+        link(t2);
+      }
+      ++ch.split_edges;
+    }
+  }
+}
+
+// interior: sum_j w_ij (u_i - u_j) = 0, with the weights p.weights, then the stretch-minimizing
+// reweighting rounds
+void solve_interior(const PolyMesh& c, int cf, const std::vector<char>& fixed, const ParameterizeParams& p,
+                    RegionChart& ch) {
+  const int nc = int(ch.vertices.size());
+  std::vector<int> unknown(nc, -1);
+  int nu = 0;
+  for (int i = 0; i < nc; ++i)
+    if (!fixed[i]) unknown[i] = nu++;
+  if (nu == 0) return;
+  // base weights per directed edge (i, j): row i of sum_j w_ij (u_i - u_j) = 0
+  std::map<std::pair<int, int>, double> w;
+  for (const auto& t : ch.tris) {
+    for (int j = 0; j < 3; ++j) {
+      const int i0 = t[j], i1 = t[(j + 1) % 3], i2 = t[(j + 2) % 3];
+      const Vec3 a = ch.pos[i1] - ch.pos[i0];
+      const Vec3 b = ch.pos[i2] - ch.pos[i0];
+      const double la = a.norm(), lb = b.norm();
+      const double s = OpenMesh::cross(a, b).norm(), d = OpenMesh::dot(a, b);
+      if (p.weights == ParamWeights::MeanValue) {
+        // tan(theta/2) = (|a||b| - a.b) / |a x b|, at the corner i0
+        const double tan_half = s > 1e-300 ? (la * lb - d) / s : 1.0;
+        if (la > 0) w[{i0, i1}] += tan_half / la;
+        if (lb > 0) w[{i0, i2}] += tan_half / lb;
+      } else {
+        // cotangent of the angle at i0 weights the opposite edge i1-i2
+        const double cot = s > 1e-300 ? std::max(d / s, 1e-6) : 1e-6;
+        w[{i1, i2}] += 0.5 * cot;
+        w[{i2, i1}] += 0.5 * cot;
+      }
+    }
+  }
+  Eigen::SparseMatrix<double> a(nu, nu);
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+  bool analyzed = false;
+  auto solve = [&](const std::vector<double>& scale) {
+    std::vector<Eigen::Triplet<double>> trip;
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nu, 2);
+    std::vector<double> diag(nu, 0.0);
+    for (const auto& [e, w0] : w) {
+      const int i = e.first, j = e.second;
+      if (unknown[i] < 0) continue;
+      const double wij = w0 * scale[j];
+      diag[unknown[i]] += wij;
+      if (unknown[j] >= 0) {
+        trip.emplace_back(unknown[i], unknown[j], -wij);
+      } else {
+        rhs(unknown[i], 0) += wij * ch.uv[j][0];
+        rhs(unknown[i], 1) += wij * ch.uv[j][1];
+      }
+    }
+    for (int i = 0; i < nu; ++i) trip.emplace_back(i, i, diag[i] > 0 ? diag[i] : 1.0);
+    a.setFromTriplets(trip.begin(), trip.end());
+    if (!analyzed) lu.analyzePattern(a), analyzed = true;
+    lu.factorize(a);
+    if (lu.info() != Eigen::Success)
+      throw SolverError("parameterize: " + region_name(c, cf) + ": the " + std::to_string(nu) +
+                        "-unknown interior system is singular (disconnected interior vertices?)");
+    const Eigen::MatrixXd x = lu.solve(rhs);
+    if (!x.allFinite()) throw SolverError("parameterize: " + region_name(c, cf) + ": the solve produced NaN");
+    for (int i = 0; i < nc; ++i)
+      if (unknown[i] >= 0) ch.uv[i] = Vec2(x(unknown[i], 0), x(unknown[i], 1));
+  };
+  // L2 stretch per triangle (Sander et al. 2001) of the map chart -> surface, and per vertex
+  // the surface-area-weighted RMS over its triangles; returns the chart's L2 stretch with the
+  // chart area scaled to the surface area
+  std::vector<double> vstretch(nc);
+  auto stretch = [&]() {
+    std::vector<double> num(nc, 0.0), den(nc, 0.0);
+    double sum = 0, area3 = 0, area2 = 0;
+    for (const auto& t : ch.tris) {
+      const Vec2 &p1 = ch.uv[t[0]], &p2 = ch.uv[t[1]], &p3 = ch.uv[t[2]];
+      const Vec3 &q1 = ch.pos[t[0]], &q2 = ch.pos[t[1]], &q3 = ch.pos[t[2]];
+      const double A = 0.5 * ((p2[0] - p1[0]) * (p3[1] - p1[1]) - (p3[0] - p1[0]) * (p2[1] - p1[1]));
+      const double A3 = 0.5 * OpenMesh::cross(q2 - q1, q3 - q1).norm();
+      if (!(std::fabs(A) > 0) || !(A3 > 0)) continue;
+      const Vec3 Ss = (q1 * (p2[1] - p3[1]) + q2 * (p3[1] - p1[1]) + q3 * (p1[1] - p2[1])) / (2 * A);
+      const Vec3 St = (q1 * (p3[0] - p2[0]) + q2 * (p1[0] - p3[0]) + q3 * (p2[0] - p1[0])) / (2 * A);
+      const double s2 = 0.5 * (Ss.sqrnorm() + St.sqrnorm());
+      sum += s2 * A3;
+      area3 += A3;
+      area2 += std::fabs(A);
+      for (int v : t) num[v] += s2 * A3, den[v] += A3;
+    }
+    for (int v = 0; v < nc; ++v) vstretch[v] = den[v] > 0 ? std::sqrt(num[v] / den[v]) : 1.0;
+    return area3 > 0 ? std::sqrt(sum / area3 * area2 / area3) : 0.0;
+  };
+  std::vector<double> scale(nc, 1.0);
+  solve(scale);
+  ch.stretch = stretch();
+  if (p.stretch_iterations > 0) {
+    std::vector<Vec2> best = ch.uv;
+    for (int it = 0; it < p.stretch_iterations; ++it) {
+      for (int v = 0; v < nc; ++v) scale[v] /= vstretch[v] > 0 ? vstretch[v] : 1.0;
+      solve(scale);
+      const double s = stretch();
+      if (!(s < ch.stretch)) break;
+      ch.stretch = s;
+      best = ch.uv;
+    }
+    ch.uv = best;
+  }
+}
+
+}  // namespace
+
 RegionChart parameterize_region(const TriMesh& mesh, const Partition& part, const PolyMesh& c, int cf,
                                 const ParameterizeParams& p) {
   RegionChart ch;
@@ -365,212 +594,14 @@ RegionChart parameterize_region(const TriMesh& mesh, const Partition& part, cons
   ch.uv.assign(nv, Vec2(0, 0));
   std::vector<char> fixed(nv, 0);
   std::vector<std::array<int, 2>> side_of(nv, {-1, -1});  // polygon sides a boundary vertex lies on
-  // boundary: the side chains, each by arc length onto its polygon side
-  std::size_t loop_len = 0;
-  for (int i = 0; i < k; ++i) {
-    auto chain = side_chain(mesh, part, c, cf, i);
-    if (chain.front() != c.point_input_vertex[c.faces[cf][i]] ||
-        chain.back() != c.point_input_vertex[c.faces[cf][(i + 1) % k]])
-      throw InvalidInput("parameterize: " + region_name(c, cf) + " side " + std::to_string(i) +
-                         ": the chain does not start and end at the side's corner vertices");
-    std::vector<double> t(chain.size(), 0.0);
-    for (std::size_t j = 1; j < chain.size(); ++j) t[j] = t[j - 1] + (mesh.point(chain[j]) - mesh.point(chain[j - 1])).norm();
-    const double total = t.back();
-    for (std::size_t j = 0; j < chain.size(); ++j) t[j] = total > 0 ? t[j] / total : double(j) / double(chain.size() - 1);
-    t.back() = 1.0;
-    const Vec2 a = ch.corners[i], b = ch.corners[(i + 1) % k];
-    for (std::size_t j = 0; j + 1 < chain.size(); ++j) {
-      auto it = local.find(chain[j]);
-      if (it == local.end())
-        throw InvalidInput("parameterize: " + region_name(c, cf) + ": chain vertex " + std::to_string(chain[j]) +
-                           " of side " + std::to_string(i) + " is not a vertex of the region");
-      if (fixed[it->second])
-        throw InvalidInput("parameterize: " + region_name(c, cf) + ": boundary vertex " + std::to_string(chain[j]) +
-                           " appears twice on the region's boundary (the region is not a disk)");
-      fixed[it->second] = 1;
-      side_of[it->second] = {i, j == 0 ? (i + k - 1) % k : i};
-      ch.uv[it->second] = a * (1.0 - t[j]) + b * t[j];
-      ++loop_len;
-    }
-    ch.side_chain.push_back(std::move(chain));
-    ch.side_t.push_back(std::move(t));
-  }
-  // disk check: V - E + F = 1 and the region's boundary edges are exactly the loop
-  std::map<std::pair<int, int>, int> edge_count;
-  for (const auto& t : ch.tris)
-    for (int j = 0; j < 3; ++j) {
-      const int a = t[j], b = t[(j + 1) % 3];
-      edge_count[{std::min(a, b), std::max(a, b)}]++;
-    }
-  std::size_t boundary_edges = 0;
-  for (const auto& [e, n] : edge_count) {
-    if (n == 1) {
-      ++boundary_edges;
-      if (!fixed[e.first] || !fixed[e.second])
-        throw InvalidInput("parameterize: " + region_name(c, cf) + " has a boundary edge " +
-                           std::to_string(ch.vertices[e.first]) + "-" + std::to_string(ch.vertices[e.second]) +
-                           " off its side chains (a hole, or chains that miss part of its boundary)");
-    }
-  }
-  const long euler = long(nv) - long(edge_count.size()) + long(ch.tris.size());
-  if (euler != 1 || boundary_edges != loop_len)
-    throw InvalidInput("parameterize: " + region_name(c, cf) + " is not a disk bounded by its chains (Euler " +
-                       "characteristic " + std::to_string(euler) + ", " + std::to_string(boundary_edges) +
-                       " boundary edges, chains of total length " + std::to_string(loop_len) + ")");
+  const std::size_t loop_len = map_boundary(mesh, part, c, cf, local, ch, fixed, side_of);
+  const std::map<std::pair<int, int>, int> edge_count = check_disk(c, cf, ch, fixed, loop_len);
   // split the dividing edges: interior edges joining two vertices of one polygon side
   ch.pos.resize(nv);
   for (int i = 0; i < nv; ++i) ch.pos[i] = mesh.point(ch.vertices[i]);
   ch.face_bary.assign(ch.tris.size(), {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)});
-  {
-    auto same_side = [&](int a, int b) {
-      for (int x : side_of[a])
-        for (int y : side_of[b])
-          if (x >= 0 && x == y) return true;
-      return false;
-    };
-    std::vector<std::pair<int, int>> dividing;
-    for (const auto& [e, n] : edge_count)
-      if (n == 2 && fixed[e.first] && fixed[e.second] && same_side(e.first, e.second)) dividing.push_back(e);
-    if (!dividing.empty()) {
-      std::map<std::pair<int, int>, std::vector<int>> edge_tris;
-      auto ek = [](int a, int b) { return std::make_pair(std::min(a, b), std::max(a, b)); };
-      auto link = [&](int t) {
-        for (int j = 0; j < 3; ++j) edge_tris[ek(ch.tris[t][j], ch.tris[t][(j + 1) % 3])].push_back(t);
-      };
-      auto unlink = [&](int t) {
-        for (int j = 0; j < 3; ++j) {
-          auto& v = edge_tris[ek(ch.tris[t][j], ch.tris[t][(j + 1) % 3])];
-          v.erase(std::remove(v.begin(), v.end(), t), v.end());
-        }
-      };
-      for (int t = 0; t < int(ch.tris.size()); ++t) link(t);
-      for (const auto& e : dividing) {
-        const std::vector<int> ts = edge_tris[e];
-        const int m = int(ch.vertices.size());
-        ch.vertices.push_back(-1);
-        ch.uv.emplace_back(0, 0);
-        ch.pos.push_back((ch.pos[e.first] + ch.pos[e.second]) * 0.5);
-        fixed.push_back(0);
-        for (int t : ts) {
-          int j = 0;
-          while (ek(ch.tris[t][j], ch.tris[t][(j + 1) % 3]) != e) ++j;
-          const int x = ch.tris[t][j], y = ch.tris[t][(j + 1) % 3], z = ch.tris[t][(j + 2) % 3];
-          const Vec3 bx = ch.face_bary[t][j], by = ch.face_bary[t][(j + 1) % 3], bz = ch.face_bary[t][(j + 2) % 3];
-          const Vec3 bm = (bx + by) * 0.5;
-          unlink(t);
-          ch.tris[t] = {x, m, z};
-          ch.face_bary[t] = {bx, bm, bz};
-          link(t);
-          const int t2 = int(ch.tris.size());
-          ch.tris.push_back({m, y, z});
-          ch.face_bary.push_back({bm, by, bz});
-          ch.faces.push_back(ch.faces[t]);
-          link(t2);
-        }
-        ++ch.split_edges;
-      }
-    }
-  }
-  const int nc = int(ch.vertices.size());
-  // interior: sum_j w_ij (u_i - u_j) = 0
-  std::vector<int> unknown(nc, -1);
-  int nu = 0;
-  for (int i = 0; i < nc; ++i)
-    if (!fixed[i]) unknown[i] = nu++;
-  if (nu > 0) {
-    // base weights per directed edge (i, j): row i of sum_j w_ij (u_i - u_j) = 0
-    std::map<std::pair<int, int>, double> w;
-    for (const auto& t : ch.tris) {
-      for (int j = 0; j < 3; ++j) {
-        const int i0 = t[j], i1 = t[(j + 1) % 3], i2 = t[(j + 2) % 3];
-        const Vec3 a = ch.pos[i1] - ch.pos[i0];
-        const Vec3 b = ch.pos[i2] - ch.pos[i0];
-        const double la = a.norm(), lb = b.norm();
-        const double s = OpenMesh::cross(a, b).norm(), d = OpenMesh::dot(a, b);
-        if (p.weights == ParamWeights::MeanValue) {
-          // tan(theta/2) = (|a||b| - a.b) / |a x b|, at the corner i0
-          const double tan_half = s > 1e-300 ? (la * lb - d) / s : 1.0;
-          if (la > 0) w[{i0, i1}] += tan_half / la;
-          if (lb > 0) w[{i0, i2}] += tan_half / lb;
-        } else {
-          // cotangent of the angle at i0 weights the opposite edge i1-i2
-          const double cot = s > 1e-300 ? std::max(d / s, 1e-6) : 1e-6;
-          w[{i1, i2}] += 0.5 * cot;
-          w[{i2, i1}] += 0.5 * cot;
-        }
-      }
-    }
-    Eigen::SparseMatrix<double> a(nu, nu);
-    Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-    bool analyzed = false;
-    auto solve = [&](const std::vector<double>& scale) {
-      std::vector<Eigen::Triplet<double>> trip;
-      Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nu, 2);
-      std::vector<double> diag(nu, 0.0);
-      for (const auto& [e, w0] : w) {
-        const int i = e.first, j = e.second;
-        if (unknown[i] < 0) continue;
-        const double wij = w0 * scale[j];
-        diag[unknown[i]] += wij;
-        if (unknown[j] >= 0) {
-          trip.emplace_back(unknown[i], unknown[j], -wij);
-        } else {
-          rhs(unknown[i], 0) += wij * ch.uv[j][0];
-          rhs(unknown[i], 1) += wij * ch.uv[j][1];
-        }
-      }
-      for (int i = 0; i < nu; ++i) trip.emplace_back(i, i, diag[i] > 0 ? diag[i] : 1.0);
-      a.setFromTriplets(trip.begin(), trip.end());
-      if (!analyzed) lu.analyzePattern(a), analyzed = true;
-      lu.factorize(a);
-      if (lu.info() != Eigen::Success)
-        throw SolverError("parameterize: " + region_name(c, cf) + ": the " + std::to_string(nu) +
-                          "-unknown interior system is singular (disconnected interior vertices?)");
-      const Eigen::MatrixXd x = lu.solve(rhs);
-      if (!x.allFinite()) throw SolverError("parameterize: " + region_name(c, cf) + ": the solve produced NaN");
-      for (int i = 0; i < nc; ++i)
-        if (unknown[i] >= 0) ch.uv[i] = Vec2(x(unknown[i], 0), x(unknown[i], 1));
-    };
-    // L2 stretch per triangle (Sander et al. 2001) of the map chart -> surface, and per vertex
-    // the surface-area-weighted RMS over its triangles; returns the chart's L2 stretch with the
-    // chart area scaled to the surface area
-    std::vector<double> vstretch(nc);
-    auto stretch = [&]() {
-      std::vector<double> num(nc, 0.0), den(nc, 0.0);
-      double sum = 0, area3 = 0, area2 = 0;
-      for (const auto& t : ch.tris) {
-        const Vec2 &p1 = ch.uv[t[0]], &p2 = ch.uv[t[1]], &p3 = ch.uv[t[2]];
-        const Vec3 &q1 = ch.pos[t[0]], &q2 = ch.pos[t[1]], &q3 = ch.pos[t[2]];
-        const double A = 0.5 * ((p2[0] - p1[0]) * (p3[1] - p1[1]) - (p3[0] - p1[0]) * (p2[1] - p1[1]));
-        const double A3 = 0.5 * OpenMesh::cross(q2 - q1, q3 - q1).norm();
-        if (!(std::fabs(A) > 0) || !(A3 > 0)) continue;
-        const Vec3 Ss = (q1 * (p2[1] - p3[1]) + q2 * (p3[1] - p1[1]) + q3 * (p1[1] - p2[1])) / (2 * A);
-        const Vec3 St = (q1 * (p3[0] - p2[0]) + q2 * (p1[0] - p3[0]) + q3 * (p2[0] - p1[0])) / (2 * A);
-        const double s2 = 0.5 * (Ss.sqrnorm() + St.sqrnorm());
-        sum += s2 * A3;
-        area3 += A3;
-        area2 += std::fabs(A);
-        for (int v : t) num[v] += s2 * A3, den[v] += A3;
-      }
-      for (int v = 0; v < nc; ++v) vstretch[v] = den[v] > 0 ? std::sqrt(num[v] / den[v]) : 1.0;
-      return area3 > 0 ? std::sqrt(sum / area3 * area2 / area3) : 0.0;
-    };
-    std::vector<double> scale(nc, 1.0);
-    solve(scale);
-    ch.stretch = stretch();
-    if (p.stretch_iterations > 0) {
-      std::vector<Vec2> best = ch.uv;
-      for (int it = 0; it < p.stretch_iterations; ++it) {
-        for (int v = 0; v < nc; ++v) scale[v] /= vstretch[v] > 0 ? vstretch[v] : 1.0;
-        solve(scale);
-        const double s = stretch();
-        if (!(s < ch.stretch)) break;
-        ch.stretch = s;
-        best = ch.uv;
-      }
-      ch.uv = best;
-    }
-  }
+  split_dividing_edges(ch, edge_count, fixed, side_of);
+  solve_interior(c, cf, fixed, p, ch);
   return ch;
 }
 
