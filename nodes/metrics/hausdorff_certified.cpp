@@ -322,6 +322,30 @@ struct Direction {
   std::size_t count() const { return base_round ? in->soup->triangles.size() : items.size(); }
 };
 
+// The directions' bounds into their DirectedBound (mag: the magnitude of coordinates and the
+// diagonal). Every distance is a double-precision computation on points within a few ulps of the
+// surfaces (midpoints and cut corners are rounded); the upper bound is rounded up by 1e-12 of
+// (value + magnitude), which covers that rounding with a wide margin.
+void record_bounds(Direction (&dirs)[2], double mag) {
+  for (auto& d : dirs) {
+    DirectedBound& o = *d.out;
+    const double lo = std::max(0.0, d.lower.value);
+    o.lower = lo;  // a computed distance at a computed point, like every sample's
+    o.lower_at = d.lower.at;
+    o.lower_closest = d.lower.closest;
+    o.lower_triangle = d.lower.triangle;
+    const double up = std::max(lo, d.upper.value);
+    o.upper = up + 1e-12 * (up + mag);
+    o.upper_triangle = d.upper.value > lo ? d.upper.triangle : -1;
+  }
+  // the triangle of S holding a lower-bound point found at a vertex or sample: S's own index
+  // is the other direction's `other`
+  for (int k = 0; k < 2; ++k) {
+    DirectedBound& o = *dirs[k].out;
+    if (o.lower_triangle < 0) dirs[1 - k].in->other->distance(o.lower_at, &o.lower_triangle);
+  }
+}
+
 }  // namespace
 
 void certified_hausdorff(const CertifiedInput& forward, const CertifiedInput& backward, double diag,
@@ -456,26 +480,7 @@ void certified_hausdorff(const CertifiedInput& forward, const CertifiedInput& ba
     }
     if (!any) break;
   }
-  // results: every distance is a double-precision computation on points within a few ulps
-  // of the surfaces (midpoints and cut corners are rounded); the upper bound is rounded up by
-  // 1e-12 of (value + magnitude), which covers that rounding with a wide margin
-  for (auto& d : dirs) {
-    DirectedBound& o = *d.out;
-    const double lo = std::max(0.0, d.lower.value);
-    o.lower = lo;  // a computed distance at a computed point, like every sample's
-    o.lower_at = d.lower.at;
-    o.lower_closest = d.lower.closest;
-    o.lower_triangle = d.lower.triangle;
-    const double up = std::max(lo, d.upper.value);
-    o.upper = up + 1e-12 * (up + mag);
-    o.upper_triangle = d.upper.value > lo ? d.upper.triangle : -1;
-  }
-  // the triangle of S holding a lower-bound point found at a vertex or sample: S's own index
-  // is the other direction's `other`
-  for (int k = 0; k < 2; ++k) {
-    DirectedBound& o = *dirs[k].out;
-    if (o.lower_triangle < 0) dirs[1 - k].in->other->distance(o.lower_at, &o.lower_triangle);
-  }
+  record_bounds(dirs, mag);
 }
 
 }  // namespace patina

@@ -155,6 +155,146 @@ void check_quads(const std::vector<Vec3>& points, const std::vector<std::array<i
                            std::to_string(n) + " points; the producing node is broken");
 }
 
+// the Hausdorff distances between the input and the output surface, and the per-vertex error
+// field of the output
+void hausdorff_metrics(const TriangleSoup& in, const TriangleSoup& out, const MetricsParams& p, json& m,
+                       MetricsResult& res) {
+  HausdorffParams hp;
+  hp.samples = p.samples;
+  hp.seed = static_cast<std::uint64_t>(p.seed);
+  hp.threads = p.threads;
+  hp.certified = p.certified;
+  hp.tolerance = p.tolerance;
+  hp.per_direction = p.per_direction;
+  const HausdorffResult h = hausdorff(in, out, hp);
+  json hj = sampled_json(h.max, h.mean, h.rms, h.diag_a, h.diag_metro);
+  if (h.certified) {
+    put_distance(hj, "max_lower", h.max_lower, h.diag_a, h.diag_metro);
+    put_distance(hj, "max_upper", h.max_upper, h.diag_a, h.diag_metro);
+    // where the two-sided maximum sits: the direction whose lower bound is the largest
+    const bool fwd = h.forward_bound.lower >= h.backward_bound.lower;
+    const DirectedBound& b = fwd ? h.forward_bound : h.backward_bound;
+    const bool up_fwd = h.forward_bound.upper >= h.backward_bound.upper;
+    const DirectedBound& u = up_fwd ? h.forward_bound : h.backward_bound;
+    hj["max_at"] = json{{"direction", fwd ? "forward" : "backward"},
+                        {"point", vec_json(b.lower_at)},
+                        {"triangle", b.lower_triangle},
+                        {"surface", fwd ? "input" : "output"},
+                        {"closest_triangle", b.lower_closest}};
+    hj["max_upper_at"] = json{{"direction", up_fwd ? "forward" : "backward"},
+                              {"triangle", u.upper_triangle >= 0 ? json(u.upper_triangle) : json(b.lower_triangle)},
+                              {"surface", up_fwd ? "input" : "output"}};
+    hj["certified"] = json{{"tolerance", p.tolerance},
+                           {"per_direction", p.per_direction},
+                           {"tolerance_diag", hp.tolerance_diag},
+                           {"max_depth", hp.max_depth},
+                           {"converged", h.forward_bound.converged && h.backward_bound.converged}};
+  } else {
+    put_null_distance(hj, "max_lower");
+    put_null_distance(hj, "max_upper");
+    hj["max_at"] = nullptr;
+    hj["max_upper_at"] = nullptr;
+    hj["certified"] = nullptr;
+  }
+  hj["diag"] = h.diag_a;
+  hj["metro_diag"] = h.diag_metro;
+  hj["samples"] = p.samples;
+  hj["seed"] = p.seed;
+  hj["forward"] = direction_json(h.forward, h.certified ? &h.forward_bound : nullptr, h.diag_a, h.diag_metro);
+  hj["backward"] = direction_json(h.backward, h.certified ? &h.backward_bound : nullptr, h.diag_a, h.diag_metro);
+  m["hausdorff"] = hj;
+  // the figures a report shows first (framework/report.cpp prints `headline` before the table)
+  json head = json::object();
+  if (h.certified) {
+    head["HD certified upper bound (% of input diagonal)"] = hj["max_upper_pct_diag"];
+    head["HD lower bound (% of input diagonal)"] = hj["max_lower_pct_diag"];
+  }
+  head["HD sampled max, Metro-style (% of input diagonal, " + std::to_string(p.samples) +
+       " samples per direction)"] = hj["max_sampled_pct_diag"];
+  head["HD sampled max, Metro-style (% of Metro's diagonal)"] = hj["max_sampled_pct_metro"];
+  m["headline"] = head;
+  res.error.points = out.points;
+  res.error.triangles = out.triangles;
+  res.error.error = h.b_vertex_error;
+  res.error.normalizer = h.diag_a;
+}
+
+// the enclosed volumes of the input and the output surface, and their ratio
+void volume_metrics(const TriangleSoup& in, const TriangleSoup& out, bool have_out, json& m) {
+  const VolumeResult vin = closed_volume(in);
+  json vol;
+  vol["input"] = volume_json(vin);
+  std::string ratio_reason;
+  if (have_out) {
+    const VolumeResult vout = closed_volume(out);
+    vol["output"] = volume_json(vout);
+    if (!vin.volume) ratio_reason = "input " + vin.check.reason;
+    else if (!vout.volume) ratio_reason = "output " + vout.check.reason;
+    else if (*vin.volume == 0) ratio_reason = "input volume is 0";
+    if (ratio_reason.empty()) m["volume_ratio"] = *vout.volume / *vin.volume;
+  } else {
+    vol["output"] = nullptr;
+    ratio_reason = "no output surface connected";
+  }
+  if (!ratio_reason.empty()) m["volume_ratio"] = nullptr;
+  m["volume_ratio_reason"] = ratio_reason.empty() ? json(nullptr) : json(ratio_reason);
+  m["volume"] = vol;
+}
+
+// the shape-number and valence histograms of M_H0 (from `quads`, else the surface's level 0)
+void quad_metrics(const MultiresSurface* surface, const QuadMesh* quads, json& m) {
+  const std::vector<Vec3>* h0_points = nullptr;
+  const std::vector<std::array<int, 4>>* h0_faces = nullptr;
+  std::string h0_source;
+  if (quads) {
+    h0_points = &quads->points;
+    h0_faces = &quads->faces;
+    h0_source = "quads";
+  } else if (surface && !surface->levels.empty()) {
+    h0_points = &surface->levels.front().points;
+    h0_faces = &surface->levels.front().faces;
+    h0_source = "surface.levels[0]";
+  }
+  if (h0_faces) {
+    check_quads(*h0_points, *h0_faces, "M_H0");
+    std::vector<double> shape;
+    if (quads && quads->shape_numbers.size() == quads->faces.size()) {
+      shape = quads->shape_numbers;
+    } else {
+      shape.resize(h0_faces->size());
+      for (std::size_t f = 0; f < h0_faces->size(); ++f) {
+        const auto& q = (*h0_faces)[f];
+        const auto& P = *h0_points;
+        shape[f] = quad_shape_number(P[q[0]], P[q[1]], P[q[2]], P[q[3]]);
+      }
+    }
+    m["h0_source"] = h0_source;
+    m["shape_histogram"] = shape_number_histogram(shape).to_json();
+    m["shape_stats"] = shape_number_stats(shape);
+    const ValenceHistogram vh = valence_histogram(h0_points->size(), *h0_faces);
+    m["valence_histogram"] = vh.to_json();
+    long long interior = 0, regular = 0, boundary = 0;
+    for (std::size_t i = 0; i < vh.valences.size(); ++i) {
+      interior += vh.interior[i];
+      boundary += vh.boundary[i];
+      if (vh.valences[i] == 4) regular += vh.interior[i];
+    }
+    m["valence_stats"] = json{
+        {"vertices", h0_points->size()},
+        {"interior", interior},
+        {"boundary", boundary},
+        {"regular_interior", regular},
+        {"regular_interior_fraction",
+         interior ? json(double(regular) / double(interior)) : json(nullptr)}};
+  } else {
+    m["h0_source"] = nullptr;
+    m["shape_histogram"] = nullptr;
+    m["shape_stats"] = nullptr;
+    m["valence_histogram"] = nullptr;
+    m["valence_stats"] = nullptr;
+  }
+}
+
 }  // namespace
 
 MetricsResult compute_metrics(const TriMesh& mesh, const MultiresSurface* surface,
@@ -206,88 +346,11 @@ MetricsResult compute_metrics(const TriMesh& mesh, const MultiresSurface* surfac
   m["output_vertices"] = have_out ? json(out.points.size()) : json(nullptr);
 
   // Hausdorff
-  if (have_out) {
-    HausdorffParams hp;
-    hp.samples = p.samples;
-    hp.seed = static_cast<std::uint64_t>(p.seed);
-    hp.threads = p.threads;
-    hp.certified = p.certified;
-    hp.tolerance = p.tolerance;
-    hp.per_direction = p.per_direction;
-    const HausdorffResult h = hausdorff(in, out, hp);
-    json hj = sampled_json(h.max, h.mean, h.rms, h.diag_a, h.diag_metro);
-    if (h.certified) {
-      put_distance(hj, "max_lower", h.max_lower, h.diag_a, h.diag_metro);
-      put_distance(hj, "max_upper", h.max_upper, h.diag_a, h.diag_metro);
-      // where the two-sided maximum sits: the direction whose lower bound is the largest
-      const bool fwd = h.forward_bound.lower >= h.backward_bound.lower;
-      const DirectedBound& b = fwd ? h.forward_bound : h.backward_bound;
-      const bool up_fwd = h.forward_bound.upper >= h.backward_bound.upper;
-      const DirectedBound& u = up_fwd ? h.forward_bound : h.backward_bound;
-      hj["max_at"] = json{{"direction", fwd ? "forward" : "backward"},
-                          {"point", vec_json(b.lower_at)},
-                          {"triangle", b.lower_triangle},
-                          {"surface", fwd ? "input" : "output"},
-                          {"closest_triangle", b.lower_closest}};
-      hj["max_upper_at"] = json{{"direction", up_fwd ? "forward" : "backward"},
-                                {"triangle", u.upper_triangle >= 0 ? json(u.upper_triangle) : json(b.lower_triangle)},
-                                {"surface", up_fwd ? "input" : "output"}};
-      hj["certified"] = json{{"tolerance", p.tolerance},
-                             {"per_direction", p.per_direction},
-                             {"tolerance_diag", hp.tolerance_diag},
-                             {"max_depth", hp.max_depth},
-                             {"converged", h.forward_bound.converged && h.backward_bound.converged}};
-    } else {
-      put_null_distance(hj, "max_lower");
-      put_null_distance(hj, "max_upper");
-      hj["max_at"] = nullptr;
-      hj["max_upper_at"] = nullptr;
-      hj["certified"] = nullptr;
-    }
-    hj["diag"] = h.diag_a;
-    hj["metro_diag"] = h.diag_metro;
-    hj["samples"] = p.samples;
-    hj["seed"] = p.seed;
-    hj["forward"] = direction_json(h.forward, h.certified ? &h.forward_bound : nullptr, h.diag_a, h.diag_metro);
-    hj["backward"] = direction_json(h.backward, h.certified ? &h.backward_bound : nullptr, h.diag_a, h.diag_metro);
-    m["hausdorff"] = hj;
-    // the figures a report shows first (framework/report.cpp prints `headline` before the table)
-    json head = json::object();
-    if (h.certified) {
-      head["HD certified upper bound (% of input diagonal)"] = hj["max_upper_pct_diag"];
-      head["HD lower bound (% of input diagonal)"] = hj["max_lower_pct_diag"];
-    }
-    head["HD sampled max, Metro-style (% of input diagonal, " + std::to_string(p.samples) +
-         " samples per direction)"] = hj["max_sampled_pct_diag"];
-    head["HD sampled max, Metro-style (% of Metro's diagonal)"] = hj["max_sampled_pct_metro"];
-    m["headline"] = head;
-    res.error.points = out.points;
-    res.error.triangles = out.triangles;
-    res.error.error = h.b_vertex_error;
-    res.error.normalizer = h.diag_a;
-  } else {
-    m["hausdorff"] = nullptr;
-  }
+  if (have_out) hausdorff_metrics(in, out, p, m, res);
+  else m["hausdorff"] = nullptr;
 
   // volumes
-  const VolumeResult vin = closed_volume(in);
-  json vol;
-  vol["input"] = volume_json(vin);
-  std::string ratio_reason;
-  if (have_out) {
-    const VolumeResult vout = closed_volume(out);
-    vol["output"] = volume_json(vout);
-    if (!vin.volume) ratio_reason = "input " + vin.check.reason;
-    else if (!vout.volume) ratio_reason = "output " + vout.check.reason;
-    else if (*vin.volume == 0) ratio_reason = "input volume is 0";
-    if (ratio_reason.empty()) m["volume_ratio"] = *vout.volume / *vin.volume;
-  } else {
-    vol["output"] = nullptr;
-    ratio_reason = "no output surface connected";
-  }
-  if (!ratio_reason.empty()) m["volume_ratio"] = nullptr;
-  m["volume_ratio_reason"] = ratio_reason.empty() ? json(nullptr) : json(ratio_reason);
-  m["volume"] = vol;
+  volume_metrics(in, out, have_out, m);
 
   // counts
   m["coarse_faces"] = coarse ? json(coarse->faces.size()) : json(nullptr);
@@ -300,56 +363,7 @@ MetricsResult compute_metrics(const TriMesh& mesh, const MultiresSurface* surfac
   }
 
   // M_H0 histograms
-  const std::vector<Vec3>* h0_points = nullptr;
-  const std::vector<std::array<int, 4>>* h0_faces = nullptr;
-  std::string h0_source;
-  if (quads) {
-    h0_points = &quads->points;
-    h0_faces = &quads->faces;
-    h0_source = "quads";
-  } else if (surface && !surface->levels.empty()) {
-    h0_points = &surface->levels.front().points;
-    h0_faces = &surface->levels.front().faces;
-    h0_source = "surface.levels[0]";
-  }
-  if (h0_faces) {
-    check_quads(*h0_points, *h0_faces, "M_H0");
-    std::vector<double> shape;
-    if (quads && quads->shape_numbers.size() == quads->faces.size()) {
-      shape = quads->shape_numbers;
-    } else {
-      shape.resize(h0_faces->size());
-      for (std::size_t f = 0; f < h0_faces->size(); ++f) {
-        const auto& q = (*h0_faces)[f];
-        const auto& P = *h0_points;
-        shape[f] = quad_shape_number(P[q[0]], P[q[1]], P[q[2]], P[q[3]]);
-      }
-    }
-    m["h0_source"] = h0_source;
-    m["shape_histogram"] = shape_number_histogram(shape).to_json();
-    m["shape_stats"] = shape_number_stats(shape);
-    const ValenceHistogram vh = valence_histogram(h0_points->size(), *h0_faces);
-    m["valence_histogram"] = vh.to_json();
-    long long interior = 0, regular = 0, boundary = 0;
-    for (std::size_t i = 0; i < vh.valences.size(); ++i) {
-      interior += vh.interior[i];
-      boundary += vh.boundary[i];
-      if (vh.valences[i] == 4) regular += vh.interior[i];
-    }
-    m["valence_stats"] = json{
-        {"vertices", h0_points->size()},
-        {"interior", interior},
-        {"boundary", boundary},
-        {"regular_interior", regular},
-        {"regular_interior_fraction",
-         interior ? json(double(regular) / double(interior)) : json(nullptr)}};
-  } else {
-    m["h0_source"] = nullptr;
-    m["shape_histogram"] = nullptr;
-    m["shape_stats"] = nullptr;
-    m["valence_histogram"] = nullptr;
-    m["valence_stats"] = nullptr;
-  }
+  quad_metrics(surface, quads, m);
   return res;
 }
 
