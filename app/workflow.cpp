@@ -248,60 +248,19 @@ long long default_mem_mb(const fs::path& scan) {
   return (m + 63) / 64 * 64;
 }
 
-}  // namespace
+// manifest- and scan-level overrides and axes apply to the graphs that have the node
+template <class V>
+V for_graphs_with_node(V v) {
+  for (auto& x : v) x.every_graph = false;
+  return v;
+}
 
-Collection load_collection(const fs::path& manifest, const Registry& registry, const std::string& out_arg,
-                           const std::string& cache_arg) {
-  ManifestReader r(manifest, registry);
-  const std::string file = manifest.string();
-  std::error_code ec;
-  if (!fs::exists(manifest, ec)) throw ConfigError(file + ": no such manifest file");
-  if (!fs::is_regular_file(manifest, ec))
-    throw ConfigError(file + ":1:1: not a regular file (a folder?); give a collection manifest (YAML)");
-  // a manifest is a few KB of YAML; anything this large is the wrong file
-  if (fs::file_size(manifest, ec) > (16u << 20))
-    throw ConfigError(file + ":1:1: the manifest is larger than 16 MB; a manifest is YAML text of a few KB: is this the right file?");
-  YAML::Node root;
-  try {
-    std::ifstream in(manifest, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    const std::string text = ss.str();
-    if (text.find('\0') != std::string::npos)
-      throw ConfigError(file + ":1:1: NUL byte in the manifest; a manifest is UTF-8 YAML text (is this a binary file?)");
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                      ": YAML syntax error: " + e.msg);
-  }
-  if (!root.IsMap())
-    throw ConfigError(file + ":1:1: a collection manifest is a YAML mapping with `scans:` and `graphs:` (docs/collections.md)");
-  r.check_keys(root, "the manifest", {"description", "scans", "graphs", "input", "set", "sweep", "resources", "cache", "out"});
-  if (!root["scans"]) throw ConfigError(file + ":1:1: the manifest has no `scans:` (a list of mesh files or globs)");
-  if (!root["graphs"]) throw ConfigError(file + ":1:1: the manifest has no `graphs:` (a mapping of NAME: graph file)");
+std::string node_of(const std::string& key) { return key.substr(0, key.find('.')); }
 
-  Collection c;
-  c.manifest = fs::absolute(manifest).lexically_normal();
-  if (!out_arg.empty()) c.out = fs::absolute(out_arg).lexically_normal();
-  else if (root["out"]) c.out = r.path(root["out"], "out");
-  else c.out = (fs::absolute("out") / manifest.stem()).lexically_normal();
-  if (!cache_arg.empty()) c.cache = fs::absolute(cache_arg).lexically_normal();
-  else if (root["cache"]) c.cache = r.path(root["cache"], "cache");
-  else c.cache = r.dir() / ".patina-cache";
-
-  const std::string default_input = root["input"] ? r.scalar(root["input"], "input") : "mesh";
-  // manifest- and scan-level overrides and axes apply to the graphs that have the node
-  auto for_graphs_with_node = [](auto v) {
-    for (auto& x : v) x.every_graph = false;
-    return v;
-  };
-  const auto top_sets = for_graphs_with_node(r.sets(root["set"]));
-  const auto top_sweep = for_graphs_with_node(r.sweep(root["sweep"]));
-  const Resources top_res = r.resources(root["resources"]);
-
-  // graphs
+// the manifest's `graphs:` (graph_keys: the YAML key of each, for messages)
+std::vector<GraphEntry> manifest_graphs(const ManifestReader& r, YAML::Node root, const std::string& default_input,
+                                        std::vector<YAML::Node>& graph_keys) {
   std::vector<GraphEntry> graphs;
-  std::vector<YAML::Node> graph_keys;
   const YAML::Node gn = root["graphs"];
   if (!gn.IsMap() || gn.size() == 0)
     r.fail(gn, "graphs: expected a mapping of NAME: graph file, e.g. {shape: ../graphs/shape.yaml}");
@@ -328,8 +287,11 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
     graph_keys.push_back(kv.first);
     graphs.push_back(std::move(g));
   }
+  return graphs;
+}
 
-  // scans
+// the manifest's `scans:`, globs expanded, each with its name
+std::vector<ScanEntry> manifest_scans(const ManifestReader& r, YAML::Node root) {
   std::vector<ScanEntry> scans;
   const YAML::Node sn = root["scans"];
   if (!sn.IsSequence() || sn.size() == 0)
@@ -371,9 +333,13 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
       scans.push_back(std::move(s));
     }
   }
+  return scans;
+}
 
-  // each graph loaded with the first scan (and the graph's own inputs) in place of its
-  // default inputs, which need not exist
+// each graph loaded with the first scan (and the graph's own inputs) in place of its
+// default inputs, which need not exist
+void load_graphs(const ManifestReader& r, const Registry& registry, std::vector<GraphEntry>& graphs,
+                 const std::vector<YAML::Node>& graph_keys, const std::vector<ScanEntry>& scans) {
   for (std::size_t gi = 0; gi < graphs.size(); ++gi) {
     GraphEntry& g = graphs[gi];
     GraphOverrides ov;
@@ -408,8 +374,11 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
                                  ") has its own `sweep:` section; a collection runs one variant per job: move the axes "
                                  "into the manifest's `sweep:` (or use a graph without one)");
   }
+}
 
-  auto node_of = [](const std::string& key) { return key.substr(0, key.find('.')); };
+// every override and input of the manifest and its scans names a node or input some graph has
+void check_override_targets(const std::vector<GraphEntry>& graphs, const std::vector<ScanEntry>& scans,
+                            const std::vector<Set>& top_sets, const std::vector<Axis>& top_sweep) {
   auto check_some_graph_has = [&](const std::string& key, const std::string& where) {
     for (const auto& g : graphs)
       if (g.graph.node(node_of(key))) return;
@@ -427,8 +396,12 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
         throw ConfigError(in.where + ": inputs: no graph of the collection has an input '" + in.name +
                           "'; check the name against the graphs' `inputs:`");
   }
+}
 
-  // jobs: scans outermost, then graphs, then sweep points (row-major, file order)
+// the jobs: scans outermost, then graphs, then sweep points (row-major, file order)
+void add_jobs(Collection& c, const Registry& registry, const std::vector<GraphEntry>& graphs,
+             const std::vector<ScanEntry>& scans, const std::vector<Set>& top_sets, const std::vector<Axis>& top_sweep,
+             const Resources& top_res) {
   std::set<std::string> job_ids;
   for (const auto& s : scans)
     for (const auto& g : graphs) {
@@ -512,6 +485,60 @@ Collection load_collection(const fs::path& manifest, const Registry& registry, c
         c.jobs.push_back(std::move(j));
       }
     }
+}
+
+}  // namespace
+
+Collection load_collection(const fs::path& manifest, const Registry& registry, const std::string& out_arg,
+                           const std::string& cache_arg) {
+  ManifestReader r(manifest, registry);
+  const std::string file = manifest.string();
+  std::error_code ec;
+  if (!fs::exists(manifest, ec)) throw ConfigError(file + ": no such manifest file");
+  if (!fs::is_regular_file(manifest, ec))
+    throw ConfigError(file + ":1:1: not a regular file (a folder?); give a collection manifest (YAML)");
+  // a manifest is a few KB of YAML; anything this large is the wrong file
+  if (fs::file_size(manifest, ec) > (16u << 20))
+    throw ConfigError(file + ":1:1: the manifest is larger than 16 MB; a manifest is YAML text of a few KB: is this the right file?");
+  YAML::Node root;
+  try {
+    std::ifstream in(manifest, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string text = ss.str();
+    if (text.find('\0') != std::string::npos)
+      throw ConfigError(file + ":1:1: NUL byte in the manifest; a manifest is UTF-8 YAML text (is this a binary file?)");
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                      ": YAML syntax error: " + e.msg);
+  }
+  if (!root.IsMap())
+    throw ConfigError(file + ":1:1: a collection manifest is a YAML mapping with `scans:` and `graphs:` (docs/collections.md)");
+  r.check_keys(root, "the manifest", {"description", "scans", "graphs", "input", "set", "sweep", "resources", "cache", "out"});
+  if (!root["scans"]) throw ConfigError(file + ":1:1: the manifest has no `scans:` (a list of mesh files or globs)");
+  if (!root["graphs"]) throw ConfigError(file + ":1:1: the manifest has no `graphs:` (a mapping of NAME: graph file)");
+
+  Collection c;
+  c.manifest = fs::absolute(manifest).lexically_normal();
+  if (!out_arg.empty()) c.out = fs::absolute(out_arg).lexically_normal();
+  else if (root["out"]) c.out = r.path(root["out"], "out");
+  else c.out = (fs::absolute("out") / manifest.stem()).lexically_normal();
+  if (!cache_arg.empty()) c.cache = fs::absolute(cache_arg).lexically_normal();
+  else if (root["cache"]) c.cache = r.path(root["cache"], "cache");
+  else c.cache = r.dir() / ".patina-cache";
+
+  const std::string default_input = root["input"] ? r.scalar(root["input"], "input") : "mesh";
+  const auto top_sets = for_graphs_with_node(r.sets(root["set"]));
+  const auto top_sweep = for_graphs_with_node(r.sweep(root["sweep"]));
+  const Resources top_res = r.resources(root["resources"]);
+
+  std::vector<YAML::Node> graph_keys;
+  std::vector<GraphEntry> graphs = manifest_graphs(r, root, default_input, graph_keys);
+  const std::vector<ScanEntry> scans = manifest_scans(r, root);
+  load_graphs(r, registry, graphs, graph_keys, scans);
+  check_override_targets(graphs, scans, top_sets, top_sweep);
+  add_jobs(c, registry, graphs, scans, top_sets, top_sweep, top_res);
   return c;
 }
 
