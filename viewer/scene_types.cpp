@@ -3,6 +3,32 @@
 
 namespace patina::viewer::scene_detail {
 
+namespace {
+
+// an unlit, unpickable plane of the image's aspect (height 1) textured with it
+vtkSmartPointer<vtkActor> image_actor(const Image& img) {
+  auto plane = vtkSmartPointer<vtkPlaneSource>::New();
+  double aspect = img.height > 0 ? double(img.width) / img.height : 1;
+  plane->SetOrigin(0, 0, 0);
+  plane->SetPoint1(aspect, 0, 0);
+  plane->SetPoint2(0, 1, 0);
+  auto tex = vtkSmartPointer<vtkTexture>::New();
+  tex->SetInputData(image_data(img));
+  tex->InterpolateOn();
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputConnection(plane->GetOutputPort());
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->SetTexture(tex);
+  actor->GetProperty()->LightingOff();
+  actor->GetProperty()->SetAmbient(1);
+  actor->GetProperty()->SetDiffuse(0);
+  actor->PickableOff();
+  return actor;
+}
+
+}  // namespace
+
 void Builder::trimesh(const TriMesh& tm) {
   const auto& m = tm.mesh;
   const std::string& mode = scene_.mode;
@@ -172,24 +198,7 @@ void Builder::side_title(const std::string& text) {
 
 void Builder::side_image(const Image& img, const std::string& title) {
   side_layout(0.62, /*side_left=*/false);
-  auto plane = vtkSmartPointer<vtkPlaneSource>::New();
-  double aspect = img.height > 0 ? double(img.width) / img.height : 1;
-  plane->SetOrigin(0, 0, 0);
-  plane->SetPoint1(aspect, 0, 0);
-  plane->SetPoint2(0, 1, 0);
-  auto tex = vtkSmartPointer<vtkTexture>::New();
-  tex->SetInputData(image_data(img));
-  tex->InterpolateOn();
-  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-  mapper->SetInputConnection(plane->GetOutputPort());
-  auto actor = vtkSmartPointer<vtkActor>::New();
-  actor->SetMapper(mapper);
-  actor->SetTexture(tex);
-  actor->GetProperty()->LightingOff();
-  actor->GetProperty()->SetAmbient(1);
-  actor->GetProperty()->SetDiffuse(0);
-  actor->PickableOff();
-  scene_.side->AddActor(actor);
+  scene_.side->AddActor(image_actor(img));
   side_title(title);
   side_is_image_ = true;
 }
@@ -407,24 +416,7 @@ void Builder::multires(const MultiresSurface& s) {
 }
 
 void Builder::image(const Image& img) {
-  auto plane = vtkSmartPointer<vtkPlaneSource>::New();
-  double aspect = img.height > 0 ? double(img.width) / img.height : 1;
-  plane->SetOrigin(0, 0, 0);
-  plane->SetPoint1(aspect, 0, 0);
-  plane->SetPoint2(0, 1, 0);
-  auto tex = vtkSmartPointer<vtkTexture>::New();
-  tex->SetInputData(image_data(img));
-  tex->InterpolateOn();
-  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-  mapper->SetInputConnection(plane->GetOutputPort());
-  auto actor = vtkSmartPointer<vtkActor>::New();
-  actor->SetMapper(mapper);
-  actor->SetTexture(tex);
-  actor->GetProperty()->LightingOff();
-  actor->GetProperty()->SetAmbient(1);
-  actor->GetProperty()->SetDiffuse(0);
-  actor->PickableOff();
-  scene_.main->AddActor(actor);
+  scene_.main->AddActor(image_actor(img));
   flat_main_ = true;
 }
 
