@@ -39,6 +39,9 @@ std::pair<std::string, std::string> resolve_node_port(const Graph& g, const Regi
 extern std::function<std::vector<std::filesystem::path>(const Graph&, const RunReport&, const std::filesystem::path&)>
     render_run;
 
+//! Registers `patina edit` (app/edit_command.cpp).
+void add_edit_command(CLI::App& app, const Registry& registry);
+
 //! Registers the viewer subcommands (view, render) when the viewer is built.
 void add_viewer_commands(CLI::App& app, const Registry& registry);
 

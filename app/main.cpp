@@ -117,17 +117,21 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-//! Whether the command line needs VTK: view, render, run --render, export to .vtp.
+//! Whether the command line needs VTK: view, render, run --render, export to .vtp, edit without
+//! a script or with screenshots.
 bool needs_viewer(int argc, char** argv) {
   if (argc < 2) return false;
   const std::string cmd = argv[1];
   if (cmd == "view" || cmd == "render") return true;
+  bool script = false;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
+    if (cmd == "edit" && a.rfind("--screenshot", 0) == 0) return true;
+    script |= cmd == "edit" && a.rfind("--script", 0) == 0;
     if (cmd == "run" && a == "--render") return true;
     if (cmd == "export" && ends_with(a, ".vtp")) return true;
   }
-  return false;
+  return cmd == "edit" && !script;  // the interactive editor
 }
 
 //! The outputs' manifest, renamed into place like the outputs themselves.
@@ -429,6 +433,7 @@ int main(int argc, char** argv) {
   }
 
   add_viewer_commands(app, registry);
+  add_edit_command(app, registry);
   add_collection_commands(app, registry);
 
   try {

@@ -469,41 +469,43 @@ std::vector<Vec3> CatmarkHierarchy::limit(const std::vector<Vec3>& finest) const
   return out;
 }
 
-std::vector<Frame> CatmarkHierarchy::frames(int level, const std::vector<Vec3>& p) const {
+Frame CatmarkHierarchy::frame(int level, int w, const std::vector<Vec3>& p) const {
   const auto& lev = impl_->refiner->GetLevel(level);
-  const auto& par = impl_->parents.at(level);
-  std::vector<Frame> out(par.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, par.size(), 4096), [&](const auto& range) {
-    for (std::size_t w = range.begin(); w < range.end(); ++w) {
-      const auto [kind, idx] = par[w];
-      Vec3 n(0, 0, 0), t(0, 0, 0);
-      if (kind == ParentKind::Face) {
-        auto fv = lev.GetFaceVertices(idx);
-        n = newell(p, fv);
-        t = p[fv[1]] - p[fv[0]];
-      } else if (kind == ParentKind::Edge) {
-        for (int f : lev.GetEdgeFaces(idx)) {
-          Vec3 fn = newell(p, lev.GetFaceVertices(f));
-          const double l = fn.norm();
-          if (l > 0) n += fn / l;
-        }
-        auto ev = lev.GetEdgeVertices(idx);
-        t = p[ev[1]] - p[ev[0]];
-      } else {
-        for (int f : lev.GetVertexFaces(idx)) {
-          Vec3 fn = newell(p, lev.GetFaceVertices(f));
-          const double l = fn.norm();
-          if (l > 0) n += fn / l;
-        }
-        auto ve = lev.GetVertexEdges(idx);
-        if (ve.size() > 0) {
-          auto ev = lev.GetEdgeVertices(ve[0]);
-          const int o = ev[0] == idx ? ev[1] : ev[0];
-          t = p[o] - p[idx];
-        }
-      }
-      out[w] = make_frame(n, t);
+  const auto [kind, idx] = impl_->parents.at(level)[w];
+  Vec3 n(0, 0, 0), t(0, 0, 0);
+  if (kind == ParentKind::Face) {
+    auto fv = lev.GetFaceVertices(idx);
+    n = newell(p, fv);
+    t = p[fv[1]] - p[fv[0]];
+  } else if (kind == ParentKind::Edge) {
+    for (int f : lev.GetEdgeFaces(idx)) {
+      Vec3 fn = newell(p, lev.GetFaceVertices(f));
+      const double l = fn.norm();
+      if (l > 0) n += fn / l;
     }
+    auto ev = lev.GetEdgeVertices(idx);
+    t = p[ev[1]] - p[ev[0]];
+  } else {
+    for (int f : lev.GetVertexFaces(idx)) {
+      Vec3 fn = newell(p, lev.GetFaceVertices(f));
+      const double l = fn.norm();
+      if (l > 0) n += fn / l;
+    }
+    auto ve = lev.GetVertexEdges(idx);
+    if (ve.size() > 0) {
+      auto ev = lev.GetEdgeVertices(ve[0]);
+      const int o = ev[0] == idx ? ev[1] : ev[0];
+      t = p[o] - p[idx];
+    }
+  }
+  return make_frame(n, t);
+}
+
+std::vector<Frame> CatmarkHierarchy::frames(int level, const std::vector<Vec3>& p) const {
+  const std::size_t count = impl_->parents.at(level).size();
+  std::vector<Frame> out(count);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 4096), [&](const auto& range) {
+    for (std::size_t w = range.begin(); w < range.end(); ++w) out[w] = frame(level, int(w), p);
   });
   return out;
 }

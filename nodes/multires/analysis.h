@@ -74,6 +74,8 @@ class CatmarkHierarchy {
   //! refinement stencil uses (face: its corners; edge: its adjacent faces; vertex: its
   //! incident faces), so that edits stay inside the Catmull-Clark support.
   std::vector<Frame> frames(int level, const std::vector<Vec3>& points) const;
+  //! the frame of one level+1 vertex `w` (the same computation as frames())
+  Frame frame(int level, int w, const std::vector<Vec3>& points) const;
 
  private:
   struct Impl;
