@@ -4,6 +4,9 @@
 // run once, outside the timings, with graphs/shape.yaml's cleanup tolerances.
 //   ./build/resample_bench --benchmark_filter=Bunny
 //   ./build/resample_bench --benchmark_filter=Million   # peak_rss_MiB: the whole process
+//   ./build/resample_bench --benchmark_filter=EditSession --benchmark_repetitions=5
+//       # variational editing at L = 4: ROI setup (factorisation) and one drag update (solve +
+//       # support re-synthesis) with an ROI of about a tenth of M_H0's control points
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <sys/resource.h>
 
@@ -15,6 +18,7 @@
 #include "nodes/segmentation/cleanup.h"
 #include "nodes/segmentation/detect_features.h"
 #include "nodes/multires/edit.h"
+#include "nodes/multires/edit_session.h"
 #include "nodes/domain/extract.h"
 #include "nodes/segmentation/normal_cvt.h"
 #include "nodes/domain/quadrangulate.h"
@@ -98,6 +102,46 @@ void BM_EditBunny(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(edit_surface(s, p));
 }
 BENCHMARK(BM_EditBunny)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+const MultiresSurface& bunny_surface() {
+  const Inputs& in = bunny();
+  static const MultiresSurface s = resample(in.mesh, in.partition, in.coarse, in.quads).surface;
+  return s;
+}
+
+// rings around control point 0 of M_H0 until the ROI holds a tenth of the control points
+RoiSpec tenth_roi(const MultiresSurface& s) {
+  RoiSpec roi;
+  for (roi.rings = 1;; ++roi.rings)
+    if (VariationalRegion(s.levels[0], 0, {0}, roi).roi().size() * 10 >= s.levels[0].points.size()) return roi;
+}
+
+void BM_EditSessionSetup(benchmark::State& state) {
+  const MultiresSurface& s = bunny_surface();
+  EditSession session(s);
+  const RoiSpec roi = tenth_roi(s);
+  for (auto _ : state) session.select(0, {0}, roi);
+  state.counters["roi_points"] = double(session.region().roi().size());
+  state.counters["control_points"] = double(s.levels[0].points.size());
+  state.counters["rings"] = roi.rings;
+}
+BENCHMARK(BM_EditSessionSetup)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_EditSessionDrag(benchmark::State& state) {
+  const MultiresSurface& s = bunny_surface();
+  EditSession session(s);
+  session.select(0, {0}, tenth_roi(s));
+  EditTransform t;
+  std::size_t changed = 0;
+  int k = 0;
+  for (auto _ : state) {
+    t.normal_offset = 0.001 * (++k % 50);
+    changed = session.drag(t).size();
+  }
+  state.counters["finest_recomputed"] = double(changed);
+  state.counters["finest_vertices"] = double(s.levels.back().points.size());
+}
+BENCHMARK(BM_EditSessionDrag)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
