@@ -347,7 +347,12 @@ void add_edit_command(CLI::App& app, const Registry& registry) {
     if (!a.script.empty()) {
       run_script(session, a, save);
     } else {
-      throw ConfigError("patina edit: give the session as --script FILE (docs/editing.md)");
+#ifdef PATINA_HAVE_VIEWER
+      edit_interactively(session, ViewOptions{});
+#else
+      throw ConfigError("patina edit without --script opens the viewer: this patina was built without it "
+                        "(configure with -DPATINA_BUILD_VIEWER=ON), or give the session as --script FILE");
+#endif
     }
     if (!a.out.empty()) {
       write_pmr(session.surface(), a.out);

@@ -84,6 +84,12 @@ std::vector<int> pick_faces(const ViewItem& item, const ViewOptions& options,
 //! table (when the item has a partition), and per-type fields (shape number, coarse face, ...).
 std::string describe_face(const ViewItem& item, const ViewOptions& options, int face);
 
+class EditSession;
+//! The interactive editor of `patina edit` (viewer/edit_window.h, docs/editing.md): the finest
+//! level shaded, the control net over it; click to pick handles, drag to move them. Returns when
+//! the window is closed; the session holds the steps.
+void edit_interactively(EditSession& session, const ViewOptions& options);
+
 //! Writes the item as VTK XML PolyData with all its fields (docs/viewer.md lists them).
 //! Values without geometry use item.mesh. \throw InvalidInput (no geometry), IoError
 struct VtpOptions {

@@ -1,0 +1,81 @@
+#pragma once
+//! Internal to viewer/: the interactive editor of `patina edit` (docs/editing.md). The finest
+//! level of an EditSession's surface is shaded, the control net of the control level drawn over
+//! it, the handles in red. A click on the surface picks the nearest control point as the handle
+//! (shift adds one); a left drag that starts near a handle moves the handles in the view plane
+//! (with 'n' toggled: along their average normal, by the vertical motion); each mouse move is
+//! one EditSession::drag() and only the changed points of the VTK buffers are rewritten. Keys:
+//! + / - ROI rings, u undo, y redo, l next control level, h help, q quit. Other drags turn the
+//! camera. Drivable without an event loop (tests send synthesised events to an offscreen window).
+#include <string>
+#include <vector>
+
+#include <vtkActor.h>
+#include <vtkPolyData.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderWindowInteractor.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+#include <vtkTextActor.h>
+
+#include "nodes/multires/edit_session.h"
+#include "viewer/viewer.h"
+
+namespace patina::viewer {
+
+class EditWindow {
+ public:
+  EditWindow(EditSession& session, const ViewOptions& options, bool offscreen);
+  ~EditWindow();
+
+  //! the control point nearest to the surface point under window pixel (x, y) (origin
+  //! bottom-left), made the handle (added to the handles with `add`); -1 when the pixel shows
+  //! no surface
+  int pick(int x, int y, bool add);
+  //! a drag of the handles from window pixel `from` to `to` (press, one move, release)
+  void drag(int from_x, int from_y, int to_x, int to_y);
+  //! handles one key; false when it is not the editor's
+  bool key(const std::string& k);
+  //! window pixel of a world point
+  std::array<double, 2> to_display(const Vec3& p) const;
+
+  vtkRenderWindow* window() const { return window_; }
+  vtkRenderWindowInteractor* interactor() const { return interactor_; }
+  const std::vector<int>& handles() const { return handles_; }
+  int rings() const { return roi_.rings; }
+  bool along_normal() const { return along_normal_; }
+  //! the event loop (returns on q / Escape / window close)
+  void run();
+
+  // used by the interactor style
+  bool press(int x, int y);
+  void move(int x, int y);
+  void release();
+
+ private:
+  void reselect();
+  void refresh(const std::vector<int>& finest_changed);
+  void refresh_net();
+  void status(const std::string& text);
+
+  EditSession& session_;
+  ViewOptions options_;
+  RoiSpec roi_;
+  int level_ = 0;
+  std::vector<int> handles_;
+  bool along_normal_ = false, dragging_ = false;
+  int press_[2] = {0, 0};
+  Vec3 anchor_{0, 0, 0};  // the handles' centroid at the press
+  double depth_ = 0;      // its display depth
+  vtkSmartPointer<vtkRenderWindow> window_;
+  vtkSmartPointer<vtkRenderWindowInteractor> interactor_;
+  vtkSmartPointer<vtkRenderer> renderer_;
+  vtkSmartPointer<vtkPolyData> finest_, net_, handle_points_;
+  vtkSmartPointer<vtkActor> surface_;
+  std::vector<std::array<int, 3>> triangles_;       // of the finest level
+  std::vector<std::vector<int>> vertex_triangles_;  // per finest vertex
+  void update_normals(const std::vector<int>& vertices);
+  vtkSmartPointer<vtkTextActor> info_;
+};
+
+}  // namespace patina::viewer
