@@ -239,6 +239,8 @@ void screenshot_of(const EditSession& s, const EditArgs& a, const std::string& n
   item.label = name;
   ViewOptions o;
   o.interactive = false;
+  o.color_mode = "shaded";
+  o.view = "right";
   o.width = 800;
   o.height = 600;
   const fs::path file = fs::path(a.screenshot) / (name + ".png");
