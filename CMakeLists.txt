@@ -217,6 +217,12 @@ if(PATINA_BUILD_BENCH)
       target_link_libraries(${name} PRIVATE patina_nodes benchmark::benchmark)
       target_compile_definitions(${name} PRIVATE PATINA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     endforeach()
+    # the editor's full frame (offscreen VTK render): only with the viewer
+    if(PATINA_BUILD_VIEWER AND EXISTS ${CMAKE_SOURCE_DIR}/bench/edit_frame_bench.cpp)
+      target_link_libraries(edit_frame_bench PRIVATE patina_viewer ${VTK_LIBRARIES})
+    elseif(TARGET edit_frame_bench)
+      set_target_properties(edit_frame_bench PROPERTIES EXCLUDE_FROM_ALL ON)
+    endif()
   endif()
 endif()
 
