@@ -32,7 +32,7 @@ namespace {
 const char* kEditHelp =
     "click    pick the control point nearest the surface point (shift: add a handle)\n"
     "drag     near a handle: move the handles; elsewhere: turn the camera\n"
-    "n        drag in the view plane / along the handles' normal\n"
+    "m        drag mode: view plane / along the normal / rotate / scale\n"
     "+ / -    more / fewer ROI rings\n"
     "u / y    undo / redo\n"
     "l        next control level\n"
@@ -187,6 +187,16 @@ EditWindow::~EditWindow() = default;
 
 void EditWindow::status(const std::string& text) { info_->SetInput(text.c_str()); }
 
+std::string EditWindow::mode_name() const {
+  switch (mode_) {
+    case DragMode::Plane: return "move in the view plane";
+    case DragMode::Normal: return "move along the normal";
+    case DragMode::Rotate: return "rotate about the view direction";
+    case DragMode::Scale: return "scale";
+  }
+  return "";
+}
+
 std::array<double, 2> EditWindow::to_display(const Vec3& p) const {
   renderer_->SetWorldPoint(p[0], p[1], p[2], 1.0);
   renderer_->WorldToDisplay();
@@ -200,7 +210,7 @@ void EditWindow::reselect() {
     session_.select(level_, handles_, roi_);
     status("level " + std::to_string(level_) + ": " + std::to_string(handles_.size()) + " handle(s), ROI " +
            std::to_string(session_.region().roi().size()) + " points (" + std::to_string(roi_.rings) + " rings)" +
-           (along_normal_ ? ", drag along the normal" : ""));
+           ", drag: " + mode_name());
   } catch (const InvalidInput& e) {
     handles_.clear();
     status(e.what());
@@ -268,11 +278,21 @@ void EditWindow::move(int x, int y) {
   if (!dragging_) return;
   EditTransform t;
   const Vec3 w0 = display_to_world(renderer_, press_[0], press_[1], depth_);
-  if (along_normal_) {
-    const double per_pixel = (display_to_world(renderer_, press_[0], press_[1] + 1, depth_) - w0).norm();
-    t.normal_offset = (y - press_[1]) * per_pixel;
-  } else {
-    t.translate = display_to_world(renderer_, x, y, depth_) - w0;
+  switch (mode_) {
+    case DragMode::Plane: t.translate = display_to_world(renderer_, x, y, depth_) - w0; break;
+    case DragMode::Normal: {
+      const double per_pixel = (display_to_world(renderer_, press_[0], press_[1] + 1, depth_) - w0).norm();
+      t.normal_offset = (y - press_[1]) * per_pixel;
+      break;
+    }
+    case DragMode::Rotate: {
+      double dir[3];
+      renderer_->GetActiveCamera()->GetDirectionOfProjection(dir);
+      t.rotate_axis = Vec3(dir[0], dir[1], dir[2]);
+      t.rotate_deg = std::clamp(0.5 * (x - press_[0]), -360.0, 360.0);
+      break;
+    }
+    case DragMode::Scale: t.scale = std::pow(2.0, (y - press_[1]) / 200.0); break;
   }
   refresh(session_.drag(t));
 }
@@ -353,9 +373,10 @@ bool EditWindow::key(const std::string& k) {
   if (k == "+" || k == "=" || k == "-") {
     roi_.rings = std::max(0, roi_.rings + (k == "-" ? -1 : 1));
     reselect();
-  } else if (k == "n") {
-    along_normal_ = !along_normal_;
-    reselect();
+  } else if (k == "m") {
+    mode_ = DragMode((int(mode_) + 1) % 4);
+    status("drag: " + mode_name());
+    window_->Render();
   } else if (k == "u" || k == "y") {
     const bool ok = k == "u" ? session_.undo() : session_.redo();
     status(std::string(k == "u" ? "undo" : "redo") + (ok ? "" : ": nothing to do"));

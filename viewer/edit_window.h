@@ -2,8 +2,10 @@
 //! Internal to viewer/: the interactive editor of `patina edit` (docs/editing.md). The finest
 //! level of an EditSession's surface is shaded, the control net of the control level drawn over
 //! it, the handles in red. A click on the surface picks the nearest control point as the handle
-//! (shift adds one); a left drag that starts near a handle moves the handles in the view plane
-//! (with 'n' toggled: along their average normal, by the vertical motion); each mouse move is
+//! (shift adds one); a left drag that starts near a handle transforms the handles by the drag
+//! mode ('m' cycles): move in the view plane, move along their average normal (vertical motion),
+//! rotate about the view direction through their centroid (horizontal motion, 0.5 degree per
+//! pixel), scale about their centroid (vertical motion, x2 per 200 pixels). Each mouse move is
 //! one EditSession::drag() and only the changed points of the VTK buffers are rewritten. Keys:
 //! + / - ROI rings, u undo, y redo, l next control level, h help, q quit. Other drags turn the
 //! camera. Drivable without an event loop (tests send synthesised events to an offscreen window).
@@ -43,7 +45,8 @@ class EditWindow {
   vtkRenderWindowInteractor* interactor() const { return interactor_; }
   const std::vector<int>& handles() const { return handles_; }
   int rings() const { return roi_.rings; }
-  bool along_normal() const { return along_normal_; }
+  enum class DragMode { Plane, Normal, Rotate, Scale };
+  DragMode drag_mode() const { return mode_; }
   //! the event loop (returns on q / Escape / window close)
   void run();
 
@@ -57,13 +60,15 @@ class EditWindow {
   void refresh(const std::vector<int>& finest_changed);
   void refresh_net();
   void status(const std::string& text);
+  std::string mode_name() const;
 
   EditSession& session_;
   ViewOptions options_;
   RoiSpec roi_;
   int level_ = 0;
   std::vector<int> handles_;
-  bool along_normal_ = false, dragging_ = false;
+  DragMode mode_ = DragMode::Plane;
+  bool dragging_ = false;
   int press_[2] = {0, 0};
   Vec3 anchor_{0, 0, 0};  // the handles' centroid at the press
   double depth_ = 0;      // its display depth

@@ -111,6 +111,21 @@ TEST(EditWindow, ADragThroughTheInteractorChangesOnlyTheRoiSupport) {
   iren->SetKeyEventInformation(0, 0, 'u', 0, "u");
   iren->InvokeEvent(vtkCommand::CharEvent);
   EXPECT_EQ(session.surface().levels.back().points, before_surface.levels.back().points);
+  // 'm' twice: rotate drags; 'm' once more: scale drags
+  auto key = [&](char c) {
+    iren->SetKeyEventInformation(0, 0, c, 0, std::string(1, c).c_str());
+    iren->InvokeEvent(vtkCommand::CharEvent);
+  };
+  key('m');
+  key('m');
+  ASSERT_EQ(w.drag_mode(), viewer::EditWindow::DragMode::Rotate);
+  w.drag(x0, y0, x0 + 40, y0);
+  key('m');
+  w.drag(x0, y0, x0, y0 - 100);
+  const auto steps = session.step_params();
+  ASSERT_EQ(steps.size(), 2u);
+  EXPECT_DOUBLE_EQ(steps[0].rotate_deg, 20.0);
+  EXPECT_DOUBLE_EQ(steps[1].scale, std::pow(2.0, -0.5));
 }
 
 }  // namespace
