@@ -146,6 +146,11 @@ EditWindow::EditWindow(EditSession& session, const ViewOptions& options, bool of
   for (std::size_t v = 0; v < all.size(); ++v) all[v] = int(v);
   update_normals(all);
   surface_ = actor_of(finest_, 0.82, 0.78, 0.70);
+  if (last >= 2) {
+    preview_level_ = last - 1;
+    const auto& pl = s.levels[preview_level_];
+    preview_ = triangles_polydata(pl.points, level_triangles(s, preview_level_, pl.points), "preview level");
+  }
   if (!options_.lighting) surface_->GetProperty()->LightingOff();
   // fixed coordinates in the GPU buffer: a shift / scale that follows the bounds would requantise
   // every vertex on each drag
@@ -274,6 +279,12 @@ Vec3 display_to_world(vtkRenderer* r, double x, double y, double z) {
 }
 }  // namespace
 
+void EditWindow::show_preview(bool on) {
+  if (!preview_) return;
+  auto* mapper = vtkPolyDataMapper::SafeDownCast(surface_->GetMapper());
+  mapper->SetInputData(on ? preview_.Get() : finest_.Get());
+}
+
 void EditWindow::move(int x, int y) {
   if (!dragging_) return;
   EditTransform t;
@@ -294,13 +305,33 @@ void EditWindow::move(int x, int y) {
     }
     case DragMode::Scale: t.scale = std::pow(2.0, (y - press_[1]) / 200.0); break;
   }
-  refresh(session_.drag(t));
+  if (preview_) {
+    session_.drag(t);
+    if (mapper_shows_finest()) show_preview(true);
+    const auto& p = session_.surface().levels[preview_level_].points;
+    auto* pts = preview_->GetPoints();
+    for (int w : session_.support(preview_level_)) pts->SetPoint(w, p[w][0], p[w][1], p[w][2]);
+    pts->Modified();
+    preview_->Modified();
+    refresh_net();
+    window_->Render();
+  } else {
+    refresh(session_.drag(t));
+  }
+}
+
+bool EditWindow::mapper_shows_finest() const {
+  return vtkPolyDataMapper::SafeDownCast(surface_->GetMapper())->GetInput() == finest_.Get();
 }
 
 void EditWindow::release() {
   if (!dragging_) return;
   dragging_ = false;
   session_.release();
+  if (preview_ && !mapper_shows_finest()) {
+    show_preview(false);
+    refresh(session_.last_changed());  // the finest level, full detail
+  }
 }
 
 void EditWindow::drag(int from_x, int from_y, int to_x, int to_y) {
@@ -364,6 +395,7 @@ void EditWindow::refresh(const std::vector<int>& changed) {
           if (!mark[v]) mark[v] = 1, ring.push_back(v);
   }
   update_normals(ring);
+  if (preview_ && changed.empty()) set_points(preview_->GetPoints(), session_.surface().levels[preview_level_].points);
   finest_->Modified();
   refresh_net();
   window_->Render();

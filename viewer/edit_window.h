@@ -6,7 +6,9 @@
 //! mode ('m' cycles): move in the view plane, move along their average normal (vertical motion),
 //! rotate about the view direction through their centroid (horizontal motion, 0.5 degree per
 //! pixel), scale about their centroid (vertical motion, x2 per 200 pixels). Each mouse move is
-//! one EditSession::drag() and only the changed points of the VTK buffers are rewritten. Keys:
+//! one EditSession::drag() and only the changed points of the VTK buffers are rewritten; while a
+//! drag lasts, a lighter level (the finest's parent, a quarter of its faces) is drawn, and the
+//! finest level again on release. Keys:
 //! + / - ROI rings, u undo, y redo, l next control level, h help, q quit. Other drags turn the
 //! camera. Drivable without an event loop (tests send synthesised events to an offscreen window).
 #include <string>
@@ -43,6 +45,8 @@ class EditWindow {
 
   vtkRenderWindow* window() const { return window_; }
   vtkRenderWindowInteractor* interactor() const { return interactor_; }
+  //! the finest level's VTK data (points updated in place)
+  vtkPolyData* finest() const { return finest_; }
   const std::vector<int>& handles() const { return handles_; }
   int rings() const { return roi_.rings; }
   enum class DragMode { Plane, Normal, Rotate, Scale };
@@ -75,7 +79,10 @@ class EditWindow {
   vtkSmartPointer<vtkRenderWindow> window_;
   vtkSmartPointer<vtkRenderWindowInteractor> interactor_;
   vtkSmartPointer<vtkRenderer> renderer_;
-  vtkSmartPointer<vtkPolyData> finest_, net_, handle_points_;
+  vtkSmartPointer<vtkPolyData> finest_, preview_, net_, handle_points_;
+  int preview_level_ = -1;  // drawn while dragging (-1: none, the finest level is drawn)
+  void show_preview(bool on);
+  bool mapper_shows_finest() const;
   vtkSmartPointer<vtkActor> surface_;
   std::vector<std::array<int, 3>> triangles_;       // of the finest level
   std::vector<std::vector<int>> vertex_triangles_;  // per finest vertex

@@ -13,6 +13,14 @@ const VariationalRegion& EditSession::region() const {
   return *region_;
 }
 
+const std::vector<int>& EditSession::support(int level) const {
+  region();
+  if (level < 0 || level >= int(support_.size()))
+    throw InvalidInput("edit session: level must be in [0, " + std::to_string(support_.size() - 1) + "], got " +
+                       std::to_string(level));
+  return support_[level];
+}
+
 void EditSession::select(int level, std::vector<int> handles, const RoiSpec& roi) {
   release();
   const int nl = int(current_.levels.size());

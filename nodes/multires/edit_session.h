@@ -45,6 +45,9 @@ class EditSession {
   std::vector<EditParams> step_params() const;
   //! the finest vertices the last drag() recomputed; empty after undo / redo (anything may differ)
   const std::vector<int>& last_changed() const { return changed_; }
+  //! the points of `level` a drag of the current selection recomputes (empty above the control
+  //! level); \throw InvalidInput without a selection
+  const std::vector<int>& support(int level) const;
 
  private:
   struct Step {

@@ -68,6 +68,17 @@ TEST(EditWindow, ADragThroughTheInteractorChangesOnlyTheRoiSupport) {
   event(x0 + 30, y0 + 20, vtkCommand::LeftButtonReleaseEvent);
   ASSERT_EQ(session.step_params().size(), 1u);
   const auto after = grab(w.window());
+  // on release the finest level is drawn again, with the session's points (the drag itself drew
+  // the lighter preview level)
+  const auto& fine = session.surface().levels.back().points;
+  ASSERT_EQ(w.finest()->GetNumberOfPoints(), vtkIdType(fine.size()));
+  int stale = 0;
+  for (std::size_t v = 0; v < fine.size(); ++v) {
+    double p[3];
+    w.finest()->GetPoint(vtkIdType(v), p);
+    stale += Vec3(p[0], p[1], p[2]) != fine[v];
+  }
+  EXPECT_EQ(stale, 0);
   ASSERT_EQ(before.size(), after.size());
   ASSERT_EQ(before.size(), std::size_t(3 * o.width * o.height));
   // the projected support: finest points recomputed, the ROI's control points and the net's
