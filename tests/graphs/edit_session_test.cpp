@@ -70,6 +70,10 @@ TEST(EditSessionCli, ScriptErrorsNameTheFileAndLine) {
   r = testing::run_patina("edit graph.yaml --node load --script typo.yaml -q --no-cache", dir);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("typo.yaml:3:34: 'drag' has no key 'rotate'"), std::string::npos) << r.err;
+  r = testing::run_patina("edit graph.yaml --node load --script typo.yaml --save x.yaml --set load.x=1 -q --no-cache", dir);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--save with --set"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.yaml"));
 }
 
 }  // namespace
