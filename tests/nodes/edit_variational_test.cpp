@@ -55,7 +55,7 @@ MultiresSurface flat_grid(int n, int levels, double detail = 0) {
 }
 
 MultiresSurface sphere_surface(int levels) {
-  auto d = testing::cube_sphere(12, 0.08);
+  auto d = fixtures::cube_sphere(12, 0.08);
   ResampleParams p;
   p.levels = levels;
   return resample(d.mesh, d.partition, d.coarse, d.quads, p).surface;
@@ -218,10 +218,10 @@ void expect_only_support_moves(const MultiresSurface& s, const EditParams& p) {
 }
 
 TEST(EditVariational, NothingOutsideTheRoiSupportMovesOnTheBunny) {
-  const auto& d = testing::shape_domain("bunny_small.obj");
+  const auto& d = fixtures::shape_domain("bunny_small.obj");
   ResampleParams rp;
   rp.levels = 3;
-  const MultiresSurface s = testing::resample_domain(d, rp).surface;
+  const MultiresSurface s = fixtures::resample_domain(d, rp).surface;
   EditParams p = variational(0, {0, 1}, 2);
   p.normal_offset = 0.02 * diagonal(s.levels[0].points);
   p.rotate_deg = 10;
@@ -229,10 +229,10 @@ TEST(EditVariational, NothingOutsideTheRoiSupportMovesOnTheBunny) {
 }
 
 TEST(EditVariational, NothingOutsideTheRoiSupportMovesOnTheOpenBust) {
-  const auto& d = testing::shape_domain("demosthenes_lowres.obj", 45);
+  const auto& d = fixtures::shape_domain("demosthenes_lowres.obj", 45);
   ResampleParams rp;
   rp.levels = 3;
-  const MultiresSurface s = testing::resample_domain(d, rp).surface;
+  const MultiresSurface s = fixtures::resample_domain(d, rp).surface;
   EditParams p = variational(0, {5}, 3);
   p.displacement = Vec3(0, 0, 0.03 * diagonal(s.levels[0].points));
   p.fixed = {};
@@ -260,10 +260,10 @@ std::map<std::array<int, 2>, double> crease_bends(const MultiresSurface& s, cons
 
 TEST(EditVariational, CreasesKeepTheirBendThroughAnEdit) {
   const double feature_deg = 20;
-  const auto& d = testing::shape_domain("fandisk.obj", feature_deg);
+  const auto& d = fixtures::shape_domain("fandisk.obj", feature_deg);
   ResampleParams rp;
   rp.levels = 3;
-  const MultiresSurface s = testing::resample_domain(d, rp).surface;
+  const MultiresSurface s = fixtures::resample_domain(d, rp).surface;
   ASSERT_FALSE(s.creases.empty());
   const auto h = hierarchy_of(s);
   // a handle inside a crease curve (two crease edges), moved along its normal by a tenth of its
@@ -301,10 +301,10 @@ TEST(EditVariational, CreasesKeepTheirBendThroughAnEdit) {
 }
 
 TEST(EditVariational, BoundaryPointsStayOnTheBoundary) {
-  const auto& d = testing::shape_domain("demosthenes_lowres.obj", 45);
+  const auto& d = fixtures::shape_domain("demosthenes_lowres.obj", 45);
   ResampleParams rp;
   rp.levels = 2;
-  const MultiresSurface s = testing::resample_domain(d, rp).surface;
+  const MultiresSurface s = fixtures::resample_domain(d, rp).surface;
   // a handle on the open boundary of M_H0 (a vertex of an edge with one quad)
   std::map<std::array<int, 2>, int> count;
   for (const auto& q : s.levels[0].faces)

@@ -30,7 +30,7 @@ std::vector<unsigned char> grab(vtkRenderWindow* w) {
 }
 
 TEST(EditWindow, ADragThroughTheInteractorChangesOnlyTheRoiSupport) {
-  auto d = testing::cube_sphere(12, 0.08);
+  auto d = fixtures::cube_sphere(12, 0.08);
   ResampleParams rp;
   rp.levels = 3;
   EditSession session(resample(d.mesh, d.partition, d.coarse, d.quads, rp).surface);
