@@ -131,6 +131,12 @@ if(PATINA_BUILD_VIEWER)
   add_dependencies(patina patina-view)
 endif()
 
+# --- the Python module `patina` (python/, docs/python.md) ---------------------------------
+option(PATINA_BUILD_PYTHON "the Python module (pybind11), into build/python" ON)
+if(PATINA_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
 # --- fuzzing: one libFuzzer executable per harness (tests/fuzz/fuzz_target.h) -------------
 file(GLOB PATINA_FUZZ_HARNESSES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_*.cpp)
 list(FILTER PATINA_FUZZ_HARNESSES EXCLUDE REGEX "fuzz_(support|replay_test)\\.cpp$")
@@ -204,6 +210,15 @@ if(PATINA_BUILD_TESTS)
   add_dependencies(fuzz_replay_test patina)
   gtest_discover_tests(fuzz_replay_test DISCOVERY_MODE PRE_TEST TEST_PREFIX "fuzz/"
     PROPERTIES LABELS fuzz DISCOVERY_TIMEOUT 60)
+  # the Python module's tests (pytest); without the module they fail, naming what is missing
+  if(PATINA_BUILD_PYTHON AND PATINA_PYTHON_BUILT)
+    add_test(NAME python/pytest COMMAND ${PATINA_PYTHON_EXE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
+    set_tests_properties(python/pytest PROPERTIES LABELS python
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PATINA_BINARY=$<TARGET_FILE:patina>;MPLBACKEND=Agg")
+  else()
+    add_test(NAME python/pytest COMMAND ${CMAKE_COMMAND} -P ${CMAKE_SOURCE_DIR}/python/not_built.cmake)
+    set_tests_properties(python/pytest PROPERTIES LABELS python)
+  endif()
 endif()
 
 # --- benchmarks (not tests) --------------------------------------------------------------

@@ -29,12 +29,6 @@ std::filesystem::path cache_dir_for(const CommonOptions& o);
 Graph load(const CommonOptions& o, const Registry& r);
 ExecOptions exec_options(const CommonOptions& o);
 
-//! "id.port" or "id" (single output) -> (id, port). \throw ConfigError
-//! `ext` (export): a node with several outputs given without .PORT means its first output that
-//! has an exporter for that file extension (resample's `surface` for .obj / .ply / .pmr).
-std::pair<std::string, std::string> resolve_node_port(const Graph& g, const Registry& r, const std::string& spec,
-                                                      const std::string& ext = "");
-
 //! Set by the viewer: renders every intermediate of a finished run into DIR (PNG files).
 extern std::function<std::vector<std::filesystem::path>(const Graph&, const RunReport&, const std::filesystem::path&)>
     render_run;

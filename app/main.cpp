@@ -38,7 +38,7 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
 fs::path cache_dir_for(const CommonOptions& o) {
   if (o.no_cache) return {};
   if (!o.cache_dir.empty()) return fs::absolute(o.cache_dir);
-  return fs::absolute(o.graph).parent_path() / ".patina-cache";
+  return default_cache_dir(o.graph);
 }
 
 Graph load(const CommonOptions& o, const Registry& r) {
@@ -53,43 +53,6 @@ ExecOptions exec_options(const CommonOptions& o) {
   e.summary = !o.quiet;
   e.node_timeout = o.node_timeout;
   return e;
-}
-
-std::pair<std::string, std::string> resolve_node_port(const Graph& g, const Registry& r, const std::string& spec,
-                                                      const std::string& ext) {
-  auto dot = spec.find('.');
-  std::string id = spec.substr(0, dot), port = dot == std::string::npos ? "" : spec.substr(dot + 1);
-  const NodeDecl* d = g.node(id);
-  if (!d) {
-    std::vector<std::string> ids;
-    for (const auto& n : g.nodes) ids.push_back(n.id);
-    std::string list;
-    for (const auto& x : ids) list += (list.empty() ? "" : ", ") + x;
-    throw ConfigError("--node " + spec + ": no node '" + id + "' in " + g.file.filename().string() + " (nodes: " + list + ")");
-  }
-  const NodeSpec* ns = r.node(d->type);
-  std::string lext = ext;
-  std::transform(lext.begin(), lext.end(), lext.begin(), ::tolower);
-  if (port.empty() && ns->outputs.size() > 1 && !lext.empty())
-    for (const auto& p : ns->outputs)
-      if (r.exporter(p.type, lext) || r.context_exporter(p.type, lext)) {
-        port = p.name;
-        break;
-      }
-  if (port.empty()) {
-    if (ns->outputs.size() != 1) {
-      std::string list;
-      for (const auto& p : ns->outputs) list += (list.empty() ? "" : ", ") + p.name;
-      throw ConfigError("--node " + spec + ": node '" + id + "' has several outputs; write " + id + ".PORT (" + list + ")");
-    }
-    port = ns->outputs[0].name;
-  } else if (!ns->output(port)) {
-    std::string list;
-    for (const auto& p : ns->outputs) list += (list.empty() ? "" : ", ") + p.name;
-    throw ConfigError("--node " + spec + ": node '" + id + "' (" + d->type + ") has no output '" + port +
-                      "' (outputs: " + list + ")");
-  }
-  return {id, port};
 }
 
 std::function<std::vector<fs::path>(const Graph&, const RunReport&, const fs::path&)> render_run;

@@ -21,6 +21,10 @@
 
 namespace patina {
 
+std::filesystem::path default_cache_dir(const std::filesystem::path& graph_file) {
+  return std::filesystem::absolute(graph_file).parent_path() / ".patina-cache";
+}
+
 namespace fs = std::filesystem;
 
 namespace {

@@ -34,6 +34,10 @@ struct CacheEntryInfo {
   std::filesystem::path file;
 };
 
+//! The cache folder a graph uses unless told otherwise: `.patina-cache` beside the graph file
+//! (the CLI's default and the Python module's, so both share it).
+std::filesystem::path default_cache_dir(const std::filesystem::path& graph_file);
+
 class Cache {
  public:
   //! An empty dir disables caching (every lookup misses, nothing is stored).

@@ -60,7 +60,8 @@ bool stderr_is_tty() {
 
 class RunContext : public Context {
  public:
-  RunContext(std::string id, bool show, fs::path out) : id_(std::move(id)), show_(show), out_(std::move(out)) {}
+  RunContext(std::string id, bool show, fs::path out, const std::atomic<bool>* cancel)
+      : id_(std::move(id)), show_(show), out_(std::move(out)), cancel_(cancel) {}
   const std::string& node_id() const override { return id_; }
   void progress(double f) override {
     if (!show_) return;
@@ -86,12 +87,14 @@ class RunContext : public Context {
     drew_ = false;
   }
   fs::path output_dir() const override { return out_; }
+  bool cancelled() const override { return cancel_ && cancel_->load(); }
   bool drew() const { return drew_; }
 
  private:
   std::string id_;
   bool show_;
   fs::path out_;
+  const std::atomic<bool>* cancel_;
   Clock::time_point start_ = Clock::now(), last_{};
   bool drew_ = false;
 };
@@ -405,7 +408,12 @@ RunReport Executor::run(const Graph& graph, const ExecOptions& opt) const {
       }
       inputs[port] = u.value->at(w.port);
     }
-    RunContext ctx(id, opt.progress, opt.out_dir);
+    RunContext ctx(id, opt.progress, opt.out_dir, opt.cancel);
+    if (ctx.cancelled()) {
+      s.run.status = NodeStatus::Skipped;
+      s.run.error = "run cancelled";
+      return;
+    }
     ts = Clock::now();
     auto watch = watchdog.start(id, s.run.type);
     try {

@@ -2,6 +2,7 @@
 //! Runs a validated graph: keys first (cheap, from specs, params and file contents), then
 //! nodes in dependency order, independent ones concurrently (oneTBB). A failing node marks
 //! its dependents skipped; the run then throws GraphError naming the node.
+#include <atomic>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -62,6 +63,10 @@ struct ExecOptions {
   //! interruptible, so the stop is the process's; the cache and outputs stay consistent
   //! (docs/framework.md, "Faults").
   double node_timeout = 0;
+  //! Set (by another thread, e.g. on Ctrl-C): no further node starts computing (those left are
+  //! Skipped, "run cancelled"), running ones see Context::cancelled(). Entries already
+  //! published stay valid; nothing partial is stored.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 class Executor {

@@ -734,4 +734,43 @@ Graph load_graph(const fs::path& file, const Registry& registry, const GraphOver
   return g;
 }
 
+std::pair<std::string, std::string> resolve_node_port(const Graph& g, const Registry& r, const std::string& spec,
+                                                      const std::string& ext, const std::string& where) {
+  const std::string at = where.empty() ? "--node " + spec : where;
+  auto dot = spec.find('.');
+  std::string id = spec.substr(0, dot), port = dot == std::string::npos ? "" : spec.substr(dot + 1);
+  const NodeDecl* d = g.node(id);
+  if (!d) {
+    std::vector<std::string> ids;
+    for (const auto& n : g.nodes) ids.push_back(n.id);
+    std::string list;
+    for (const auto& x : ids) list += (list.empty() ? "" : ", ") + x;
+    throw ConfigError(at + ": no node '" + id + "' in " + g.file.filename().string() + " (nodes: " + list + ")");
+  }
+  const NodeSpec* ns = r.node(d->type);
+  std::string lext = ext;
+  std::transform(lext.begin(), lext.end(), lext.begin(), ::tolower);
+  if (port.empty() && ns->outputs.size() > 1 && !lext.empty())
+    for (const auto& p : ns->outputs)
+      if (r.exporter(p.type, lext) || r.context_exporter(p.type, lext)) {
+        port = p.name;
+        break;
+      }
+  if (port.empty()) {
+    if (ns->outputs.size() != 1) {
+      std::string list;
+      for (const auto& p : ns->outputs) list += (list.empty() ? "" : ", ") + p.name;
+      throw ConfigError(at + ": node '" + id + "' has several outputs; write " + id + ".PORT (" + list + ")");
+    }
+    port = ns->outputs[0].name;
+  } else if (!ns->output(port)) {
+    std::string list;
+    for (const auto& p : ns->outputs) list += (list.empty() ? "" : ", ") + p.name;
+    throw ConfigError(at + ": node '" + id + "' (" + d->type + ") has no output '" + port +
+                      "' (outputs: " + list + ")");
+  }
+  return {id, port};
+}
+
+
 }  // namespace patina

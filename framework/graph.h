@@ -103,4 +103,11 @@ Graph load_graph_text(const std::string& text, const std::string& file_name,
 void apply_set(Graph& g, const Registry& registry, const std::string& assignment,
                const std::string& where = "--set");
 
+//! "id.port" or "id" (single output) -> (id, port), as `--node` and the Python module's results
+//! address values. `ext` (export): a node with several outputs given without .PORT means its first
+//! output that has an exporter for that file extension (resample's `surface` for .obj / .ply /
+//! .pmr). `where` starts the messages (default "--node SPEC"). \throw ConfigError
+std::pair<std::string, std::string> resolve_node_port(const Graph& g, const Registry& r, const std::string& spec,
+                                                      const std::string& ext = "", const std::string& where = "");
+
 }  // namespace patina
