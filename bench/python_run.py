@@ -12,6 +12,7 @@ shared with other work loads both alike; the medians are printed with their rati
 import argparse
 import json
 import os
+import resource
 import pathlib
 import shutil
 import statistics
@@ -19,7 +20,15 @@ import subprocess
 import tempfile
 import time
 
-import patina
+import sys
+
+# the CLI re-executes itself with transparent huge pages for the heap (framework/allocator.h);
+# the interpreter gets the same setting here, as docs/python.md ("Speed") advises for large scans
+if "hugetlb" not in os.environ.get("GLIBC_TUNABLES", "") and not os.environ.get("PATINA_NO_HUGE_PAGES"):
+    os.environ["GLIBC_TUNABLES"] = ":".join(filter(None, [os.environ.get("GLIBC_TUNABLES"), "glibc.malloc.hugetlb=1"]))
+    os.execv(sys.executable, [sys.executable] + sys.argv)
+
+import patina  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 ap = argparse.ArgumentParser()
@@ -34,32 +43,51 @@ work = pathlib.Path(tempfile.mkdtemp(prefix="patina-pybench-"))
 graph = patina.load_graph(args.graph)
 
 
+def cpu_children():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def cpu_self():
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
 def cli(cache):
     out = work / "out"
+    c0 = cpu_children()
     subprocess.run([args.patina, "run", args.graph, "--input", "mesh=" + args.mesh, "--cache-dir", str(cache),
                     "--out", str(out), "--threads", str(args.threads), "-q"], check=True, capture_output=True)
+    cpu[("cli", kind)].append(cpu_children() - c0)
     return json.loads((out / "report.json").read_text())["seconds"]
 
 
 def py(cache):
-    t0 = time.perf_counter()
+    c0, t0 = cpu_self(), time.perf_counter()
     graph.run(inputs={"mesh": args.mesh}, cache_dir=cache, threads=args.threads)
-    return time.perf_counter() - t0
+    t = time.perf_counter() - t0
+    cpu[("py", kind)].append(cpu_self() - c0)
+    return t
 
 
-times = {("cli", "cold"): [], ("py", "cold"): [], ("cli", "warm"): [], ("py", "warm"): []}
+times = {(s, k): [] for s in ("cli", "py") for k in ("cold", "warm")}
+cpu = {(s, k): [] for s in ("cli", "py") for k in ("cold", "warm")}
 for rep in range(args.reps):
     for side, fn in (("cli", cli), ("py", py)) if rep % 2 == 0 else (("py", py), ("cli", cli)):
         cache = work / ("cache-%s-%d" % (side, rep))
-        times[(side, "cold")].append(fn(cache))
+        kind = "cold"
+        times[(side, kind)].append(fn(cache))
+        kind = "warm"
         for _ in range(3):
-            times[(side, "warm")].append(fn(cache))
+            times[(side, kind)].append(fn(cache))
         shutil.rmtree(cache)
 shutil.rmtree(work, ignore_errors=True)
 
 print("mesh %s, graph %s, %d reps, load average %.1f" % (args.mesh, args.graph, args.reps, os.getloadavg()[0]))
 for kind in ("cold", "warm"):
     c, p = statistics.median(times[("cli", kind)]), statistics.median(times[("py", kind)])
-    print("%s: CLI executor %.3f s, graph.run() %.3f s, ratio %.3f   (cli %s; py %s)"
-          % (kind, c, p, p / c, " ".join("%.3f" % x for x in times[("cli", kind)]),
+    cc, pc = statistics.median(cpu[("cli", kind)]), statistics.median(cpu[("py", kind)])
+    print("%s: CLI executor %.3f s, graph.run() %.3f s, ratio %.3f; CPU (CLI: whole process) %.3f s, %.3f s,"
+          " ratio %.3f   (cli %s; py %s)"
+          % (kind, c, p, p / c, cc, pc, pc / cc, " ".join("%.3f" % x for x in times[("cli", kind)]),
              " ".join("%.3f" % x for x in times[("py", kind)])))

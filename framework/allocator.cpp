@@ -54,14 +54,20 @@ void reexec_with_huge_pages(char** argv) {
 
 }  // namespace
 
+void tune_malloc_thresholds() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest accepted value (64-bit)
+  mallopt(M_TRIM_THRESHOLD, -1);  // as unsigned: never trim
+#endif
+}
+
 void tune_allocator(char** argv) {
 #if defined(__GLIBC__)
   reexec_with_huge_pages(argv);
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest accepted value (64-bit)
-  mallopt(M_TRIM_THRESHOLD, -1);  // as unsigned: never trim
 #else
   (void)argv;
 #endif
+  tune_malloc_thresholds();
 }
 
 }  // namespace patina

@@ -24,6 +24,9 @@ namespace patina {
 //! PATINA_NO_HUGE_PAGES=1 in the environment turns it off; if the exec fails, the program
 //! simply goes on without.
 void tune_allocator(char** argv = nullptr);
+//! The in-process part of tune_allocator (the mmap and trim thresholds), without the re-execution:
+//! for a library loaded into another program (the Python module).
+void tune_malloc_thresholds();
 
 //! What `operator new` throws when memory runs out (a `ulimit -v` too small for the input,
 //! or the machine's memory): a std::bad_alloc that says how much was asked for.

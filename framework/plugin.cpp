@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <map>
 #include <mutex>
@@ -21,6 +22,12 @@ std::vector<fs::path> plugin_search_path() {
   if (!ec) {
     dirs.push_back(exe.parent_path());
     dirs.push_back(exe.parent_path().parent_path() / "lib" / "patina");
+  }
+  // a shared library holding this code (the Python module): the folder of that library
+  Dl_info info;
+  if (dladdr(reinterpret_cast<void*>(&plugin_search_path), &info) && info.dli_fname) {
+    fs::path lib = fs::absolute(info.dli_fname, ec).parent_path();
+    if (!ec && std::find(dirs.begin(), dirs.end(), lib) == dirs.end()) dirs.push_back(lib);
   }
   return dirs;
 }

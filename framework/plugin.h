@@ -12,7 +12,8 @@
 
 namespace patina {
 
-//! The folders searched for plugins, in order.
+//! The folders searched for plugins, in order: $PATINA_PLUGIN_DIR, the program's folder and
+//! ../lib/patina beside it, and the folder of a shared library holding this code (the Python module).
 std::vector<std::filesystem::path> plugin_search_path();
 
 //! Address of `symbol` in plugin `name` (file `libpatina_<name>.so`), loading it once per

@@ -32,6 +32,9 @@ if(pybind11_FOUND)
   endforeach()
   add_custom_target(patina_python_files ALL DEPENDS ${PATINA_PYTHON_COPIES})
   add_dependencies(patina_python patina_python_files patina_image_oiio)
+  # the image plugin beside the module, where framework/plugin.cpp looks for it
+  add_custom_command(TARGET patina_python POST_BUILD COMMAND ${CMAKE_COMMAND} -E copy_if_different
+    $<TARGET_FILE:patina_image_oiio> ${PATINA_PYTHON_DIR}/patina/)
   set(PATINA_PYTHON_BUILT ON PARENT_SCOPE)
   set(PATINA_PYTHON_EXE ${Python3_EXECUTABLE} PARENT_SCOPE)
 else()

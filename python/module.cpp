@@ -24,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "framework/allocator.h"
 #include "framework/cache.h"
 #include "framework/errors.h"
 #include "framework/executor.h"
@@ -409,6 +410,9 @@ PYBIND11_MODULE(_patina, m) {
   using namespace patina;
   using namespace patina::py;
   m.doc() = "Patina's graphs, cache, nodes and values (docs/python.md)";
+  // the CLI's malloc settings (framework/allocator.h): large temporaries are not mapped afresh
+  // and page-faulted in by every node; the interpreter keeps freed memory up to its peak
+  tune_malloc_thresholds();
   define_errors(m);
   define_values(m, registry());
 

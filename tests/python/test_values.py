@@ -154,3 +154,17 @@ def test_constraints_from_curves_use_the_constraint_files_checks(small_run):
     assert c.edges.shape[1] == 2 and c.edges.shape[0] >= 2
     with pytest.raises(patina.InvalidInput, match=r"vertex id %d outside \[0, " % (n + 3)):
         patina.constraints(mesh, [{"vertices": [0, n + 3]}])
+
+
+def test_an_edited_atlas_image_goes_back_through_apply_atlas(small_run):
+    atlas = patina.nodes.atlas(small_run["load.mesh"], small_run["pn.partition"], width=128, height=128)
+    assert atlas.image.shape == (128, 128, atlas.image.shape[2]) and atlas.image.dtype == np.float32
+    assert atlas.corner_uvs.shape == (len(atlas.faces), 3, 2)
+    assert address(atlas.image) == atlas._storage_address("image")
+    # the image unchanged: written to a file (16-bit TIFF), read back by apply-atlas, no chart changed
+    same = patina.nodes.apply_atlas(atlas, patina.image(atlas.image))
+    assert same["changes"]["charts_changed"] == 0, same["changes"]
+    edited = np.array(atlas.image)
+    edited[:, :, 0] = 1.0
+    changed = patina.nodes.apply_atlas(atlas, patina.image(edited))["changes"]
+    assert changed["charts_changed"] > 0
