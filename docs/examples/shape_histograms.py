@@ -44,7 +44,7 @@ print("%d quads, %d coarse faces, %.1f %% regular interior vertices"
 
 # --- 3. histograms
 fig, ax = plt.subplots(1, 2, figsize=(9, 3.5))
-ax[0].hist(shape_numbers, bins=20, range=(0, 1), color="#4c72b0")
+ax[0].hist(shape_numbers, bins=20, color="#4c72b0")
 ax[0].set_xlabel("shape number (1 = square)")
 ax[0].set_ylabel("quads of M_H0")
 ks, counts = np.unique(valences, return_counts=True)
