@@ -42,11 +42,17 @@ metrics = result["metrics.metrics"]  # the report.json fields, a plain dict
 print("%d quads, %d coarse faces, %.1f %% regular interior vertices"
       % (len(shape_numbers), len(result["coarse"].faces), 100.0 * np.mean(valences == 4)))
 
-# --- 3. histograms
+# --- 3. histograms, in the bins of the report (metrics.shape_histogram; inf = a degenerate quad)
+edges = np.array([1, 1.1, 1.25, 1.5, 2, 3])
+shape_counts = np.bincount(np.searchsorted(edges[1:], shape_numbers, side="right"), minlength=len(edges))
+report = metrics["shape_histogram"]
+print("shape-number histogram", shape_counts.tolist(),
+      "(report.json: %s)" % ("the same" if shape_counts.tolist() == report["counts"] else report["counts"]))
 fig, ax = plt.subplots(1, 2, figsize=(9, 3.5))
-ax[0].hist(shape_numbers, bins=20, color="#4c72b0")
+ax[0].bar(range(len(shape_counts)), shape_counts, color="#4c72b0", tick_label=report["bins"])
 ax[0].set_xlabel("shape number (1 = square)")
 ax[0].set_ylabel("quads of M_H0")
+ax[0].tick_params(axis="x", labelsize=8)
 ks, counts = np.unique(valences, return_counts=True)
 ax[1].bar(ks, counts, color="#dd8452")
 ax[1].set_xlabel("valence of interior vertices")

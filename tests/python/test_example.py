@@ -15,3 +15,5 @@ def test_the_docs_example_runs_and_writes_its_plots(workdir):
     png = workdir / "plots" / "shape_numbers_valences.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5000
     assert "regular interior vertices" in proc.stdout
+    # the histogram from the arrays is the one the metrics node reports
+    assert "(report.json: the same)" in proc.stdout, proc.stdout
