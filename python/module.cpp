@@ -9,6 +9,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -192,10 +193,24 @@ pb::object run_graph(const PyGraph& g, const pb::object& inputs, const pb::objec
     }
   if (!sets.is_none())
     for (auto [k, v] : sets.cast<pb::dict>()) ov.sets.push_back(std::string(pb::str(k)) + "=" + set_text(v));
-  // the CLI's path: the file loaded again with the overrides (`patina run --input --set`)
-  st->graph = load_graph(g.graph.file, registry(), ov);
+  if (!g.graph.file.empty()) {
+    // the CLI's path: the file loaded again with the overrides (`patina run --input --set`)
+    st->graph = load_graph(g.graph.file, registry(), ov);
+  } else {
+    // a graph from text has no file to read again: the overrides go onto the loaded graph
+    st->graph = g.graph;
+    for (const auto& a : ov.inputs) {
+      const auto eq = a.find('=');
+      auto it = std::find_if(st->graph.inputs.begin(), st->graph.inputs.end(),
+                             [&](const GraphInput& in) { return in.name == a.substr(0, eq); });
+      if (it == st->graph.inputs.end())
+        throw ConfigError("inputs: the graph has no input named '" + a.substr(0, eq) + "'");
+      it->path = fs::absolute(a.substr(eq + 1));
+    }
+    for (const auto& a : ov.sets) apply_set(st->graph, registry(), a, "set");
+  }
   fs::path dir = no_cache ? fs::path()
-                 : cache_dir.is_none() ? default_cache_dir(st->graph.file)
+                 : cache_dir.is_none() ? (st->graph.file.empty() ? fs::absolute(".patina-cache") : default_cache_dir(st->graph.file))
                                        : fs::absolute(fs::path(std::string(pb::str(cache_dir))));
   st->cache = std::make_unique<Cache>(dir);
   ExecOptions eo;

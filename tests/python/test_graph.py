@@ -119,3 +119,16 @@ def test_a_mesh_made_in_python_is_a_graph_input(workdir, small_run):
     assert np.array_equal(r["load.mesh"].vertices, loaded.vertices)
     assert np.array_equal(r["load.mesh"].faces, loaded.faces)
     assert np.array_equal(r["normals.normals"].values, small_run["normals.normals"].values)
+
+
+def test_a_graph_from_text_runs_with_its_overrides(workdir):
+    text = ("inputs:\n  mesh: %s\nnodes:\n  load: {type: load-mesh, in: {path: inputs.mesh}}\n"
+            "  normals: {type: smooth-normals, in: {mesh: load.mesh}, params: {iterations: 3}}\n"
+            % (ROOT / "data" / "fandisk.obj"))
+    g = patina.load_graph_text(text, "<text>")
+    r = g.run(inputs={"mesh": ROOT / "data" / "bunny_small.obj"}, set={"normals.iterations": 10}, cache_dir=workdir)
+    mesh = r["load.mesh"]
+    assert mesh.source_name == "bunny_small.obj"
+    assert r["normals"].values.tobytes() == patina.nodes.smooth_normals(mesh, iterations=10).values.tobytes()
+    with pytest.raises(patina.ConfigError, match="no parameter 'nope'"):
+        g.run(set={"normals.nope": 1}, cache_dir=workdir)
