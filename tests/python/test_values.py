@@ -168,3 +168,33 @@ def test_an_edited_atlas_image_goes_back_through_apply_atlas(small_run):
     edited[:, :, 0] = 1.0
     changed = patina.nodes.apply_atlas(atlas, patina.image(edited))["changes"]
     assert changed["charts_changed"] > 0
+
+
+def test_the_fields_of_the_shape_paths_values_agree_with_each_other(small_run):
+    mesh, pn, quads = small_run["load.mesh"], small_run["pn.partition"], small_run["quads"]
+    nf = len(mesh.faces)
+    assert pn.labels.shape == (nf,) and pn.labels.max() == pn.num_regions - 1
+    assert pn.regions["faces"].sum() == nf and np.array_equal(pn.regions["faces"], np.bincount(pn.labels))
+    assert np.allclose(pn.regions["area"].sum(), 0.5 * np.linalg.norm(np.cross(
+        mesh.vertices[mesh.faces[:, 1]] - mesh.vertices[mesh.faces[:, 0]],
+        mesh.vertices[mesh.faces[:, 2]] - mesh.vertices[mesh.faces[:, 0]]), axis=1).sum())
+    assert quads.faces.shape[1] == 4 and quads.faces.max() == len(quads.points) - 1
+    assert quads.shape_numbers.shape == (len(quads.faces),) and np.all(quads.shape_numbers >= 1)
+    # each quad edge counted once per side: the valences add up to twice the edges
+    edges = {tuple(sorted((q[k], q[(k + 1) % 4]))) for q in quads.faces.tolist() for k in range(4)}
+    assert quads.valences.sum() == 2 * len(edges)
+    surface, finest = small_run["surface.surface"], small_run["surface.finest"]
+    levels = surface.levels
+    # M_H0 keeps its connectivity; its control points are fitted to the scan
+    assert len(levels) == 2 and np.array_equal(levels[0]["faces"], quads.faces)
+    assert levels[0]["points"].shape == quads.points.shape
+    assert len(surface.details[1]) == len(levels[1]["points"]) and len(surface.details[0]) == 0
+    assert np.array_equal(finest.vertices, levels[-1]["points"])
+    assert len(finest.faces) == 2 * len(levels[-1]["faces"])
+    coarse = small_run["coarse"]
+    assert len(coarse.faces) == len(coarse.face_region)
+    assert np.array_equal(mesh.vertices[coarse.point_input_vertex], coarse.points)
+    features = small_run["features"]
+    assert features.edges.shape[1] == 2 and np.all(features.edges[:, 0] < features.edges[:, 1])
+    err = small_run["metrics.error"]
+    assert len(err.error) == len(err.points) and err.normalizer > 0
