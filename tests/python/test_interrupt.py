@@ -38,9 +38,9 @@ def test_ctrl_c_raises_keyboard_interrupt_at_once_and_the_cache_verifies(workdir
     # the cancelled run started no node after the one it was computing
     stored = {line.split()[2] for line in run_cli("cache", "ls", "--cache-dir", workdir).stdout.splitlines()}
     assert "load" in stored and "metrics" not in stored, stored
-    # a new run reuses what was stored
-    r = g.run(cache_dir=workdir, targets=["normals"], **SLOW)
-    assert {n["status"] for n in r.nodes} == {"hit"}
+    # a new run reuses exactly what was stored
+    r = g.run(cache_dir=workdir, targets=["normals", "features"], **SLOW)
+    assert {n["id"]: n["status"] for n in r.nodes} == {n["id"]: "hit" if n["id"] in stored else "miss" for n in r.nodes}
 
 
 def test_the_gil_is_released_while_nodes_compute(workdir):
