@@ -283,9 +283,11 @@ TEST(Quadrangulate, SharpEdgesBecomeCreases) {
   expect_valid(c, q, true);
   EXPECT_EQ(q.creases.size(), 24u);
   // three infinitely sharp creases pin each cube corner
-  for (int v = 0; v < int(q.points.size()); ++v)
-    if (q.vertex_location[v].kind == QuadVertexLocation::Kind::Corner)
+  for (int v = 0; v < int(q.points.size()); ++v) {
+    if (q.vertex_location[v].kind == QuadVertexLocation::Kind::Corner) {
       EXPECT_LT((q.points[v] - c.points[q.vertex_location[v].id]).norm(), 1e-12);
+    }
+  }
   QuadrangulateParams off;
   off.creases = false;
   EXPECT_TRUE(quadrangulate(c, off).creases.empty());
