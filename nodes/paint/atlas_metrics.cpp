@@ -8,6 +8,17 @@
 
 namespace patina {
 
+FaceStretch face_stretch(const Vec3& q1, const Vec3& q2, const Vec3& q3, const Vec2& p1, const Vec2& p2,
+                         const Vec2& p3) {
+  const double s1 = p1[0], t1 = p1[1], s2 = p2[0], t2 = p2[1], s3 = p3[0], t3 = p3[1];
+  const double A = 0.5 * ((s2 - s1) * (t3 - t1) - (s3 - s1) * (t2 - t1));
+  if (!(A > 0)) return {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  const Vec3 Ss = (q1 * (t2 - t3) + q2 * (t3 - t1) + q3 * (t1 - t2)) / (2 * A);
+  const Vec3 St = (q1 * (s3 - s2) + q2 * (s1 - s3) + q3 * (s2 - s1)) / (2 * A);
+  const double aa = OpenMesh::dot(Ss, Ss), bb = OpenMesh::dot(Ss, St), cc = OpenMesh::dot(St, St);
+  return {0.5 * (aa + cc), std::sqrt(0.5 * ((aa + cc) + std::sqrt((aa - cc) * (aa - cc) + 4 * bb * bb)))};
+}
+
 AtlasStats atlas_stats(const Atlas& a) {
   AtlasStats s;
   s.charts = int(a.charts.size());
@@ -32,15 +43,9 @@ AtlasStats atlas_stats(const Atlas& a) {
     auv[f] = std::abs(A);
     sum3 += a3[f];
     sumuv += auv[f];
-    if (A <= 0) {
-      l2sq[f] = linf[f] = std::numeric_limits<double>::infinity();
-      continue;
-    }
-    const Vec3 Ss = (q1 * (t2 - t3) + q2 * (t3 - t1) + q3 * (t1 - t2)) / (2 * A);
-    const Vec3 St = (q1 * (s3 - s2) + q2 * (s1 - s3) + q3 * (s2 - s1)) / (2 * A);
-    const double aa = OpenMesh::dot(Ss, Ss), bb = OpenMesh::dot(Ss, St), cc = OpenMesh::dot(St, St);
-    l2sq[f] = 0.5 * (aa + cc);
-    linf[f] = std::sqrt(0.5 * ((aa + cc) + std::sqrt((aa - cc) * (aa - cc) + 4 * bb * bb)));
+    const FaceStretch st = face_stretch(q1, q2, q3, p[0], p[1], p[2]);
+    l2sq[f] = st.l2_squared;
+    linf[f] = st.linf;
   }
   double l2 = 0, lmax = 0, dist = 0, dmax = 0;
   for (std::size_t f = 0; f < nf; ++f) {

@@ -26,6 +26,15 @@ struct AtlasStats {
   int width = 0, height = 0;     //!< image size (the baseline's grows if its charts do not fit)
 };
 
+//! Sander's stretch of one face mapped from layout (p1, p2, p3) to surface (q1, q2, q3), not
+//! normalized: l2_squared = (G^2 + g^2) / 2, linf = G (largest singular value of the map's
+//! Jacobian, surface length per layout length). Infinite when the layout face is not positive.
+struct FaceStretch {
+  double l2_squared = 0, linf = 0;
+};
+FaceStretch face_stretch(const Vec3& q1, const Vec3& q2, const Vec3& q3, const Vec2& p1, const Vec2& p2,
+                         const Vec2& p3);
+
 AtlasStats atlas_stats(const Atlas& atlas);
 nlohmann::json to_json(const AtlasStats& s);
 

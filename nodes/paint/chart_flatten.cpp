@@ -14,6 +14,20 @@
 
 namespace patina {
 
+Vec3 chart_height_direction(const MeshArrays& m, const std::vector<int>& faces) {
+  Vec3 s(0, 0, 0);
+  double total = 0;
+  int biggest = faces.front();
+  for (int f : faces) {
+    s += m.normals[f] * m.areas[f];
+    total += m.areas[f];
+    if (m.areas[f] > m.areas[biggest]) biggest = f;
+  }
+  double len = s.norm();
+  if (len <= 1e-9 * total || len == 0) return m.normals[biggest];
+  return s / len;
+}
+
 namespace {
 
 double cross2(const Vec2& a, const Vec2& b) { return a[0] * b[1] - a[1] * b[0]; }
@@ -102,19 +116,6 @@ std::vector<std::vector<int>> components(const MeshArrays& m, const std::vector<
   return out;
 }
 
-Vec3 mean_normal(const MeshArrays& m, const std::vector<int>& faces) {
-  Vec3 s(0, 0, 0);
-  double total = 0;
-  int biggest = faces.front();
-  for (int f : faces) {
-    s += m.normals[f] * m.areas[f];
-    total += m.areas[f];
-    if (m.areas[f] > m.areas[biggest]) biggest = f;
-  }
-  double len = s.norm();
-  if (len <= 1e-9 * total || len == 0) return m.normals[biggest];
-  return s / len;
-}
 
 FlatChart project(const MeshArrays& m, const std::vector<int>& faces, const Vec3& h, int region) {
   FlatChart c;
@@ -273,7 +274,50 @@ bool segments_cross(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) 
   return on(a, b, c, o1) || on(a, b, d, o2) || on(c, d, a, o3) || on(c, d, b, o4);
 }
 
+// The projection of `faces` along h, relaxed by LSCM when asked and the relaxed layout is
+// injective and squeezes no face badly. False (c.faces = faces) when the projection is not
+// injective.
+bool project_and_relax(const MeshArrays& m, std::vector<int> faces, const Vec3& h, int region, ChartRelax relax,
+                       FlatChart& c, std::string* why) {
+  c = project(m, faces, h, region);
+  const double min_area = 1e-9 * c.area_3d / faces.size();
+  if (!chart_is_injective(m, c, min_area, why)) return false;
+  if (relax == ChartRelax::Lscm) {
+    FlatChart relaxed = c;
+    if (relax_lscm(m, relaxed)) {
+      bool ok = chart_is_injective(m, relaxed, min_area);
+      for (std::size_t i = 0; ok && i < relaxed.faces.size(); ++i)
+        ok = signed_area(relaxed.uv[i]) >= 0.05 * m.areas[relaxed.faces[i]];
+      if (ok) c = std::move(relaxed);
+    }
+  }
+  return true;
+}
+
 }  // namespace
+
+bool flatten_whole_chart(const MeshArrays& m, const std::vector<int>& faces, const ChartFlattenParams& p,
+                         FlatChart& chart, std::string* why) {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (faces.empty()) return fail("no faces");
+  if (!std::is_sorted(faces.begin(), faces.end()) || faces.front() < 0 || faces.back() >= int(m.faces.size()))
+    throw InvalidInput("flatten_whole_chart: faces must be sorted mesh face ids");
+  double mean_area = 0;
+  for (double a : m.areas) mean_area += a;
+  mean_area /= double(m.faces.size());
+  const Vec3 h = chart_height_direction(m, faces);
+  for (int f : faces) {
+    if (!(m.areas[f] > 1e-12 * mean_area)) return fail("face " + std::to_string(f) + " is degenerate");
+    if (OpenMesh::dot(m.normals[f], h) < p.min_cos)
+      return fail("face " + std::to_string(f) + " has n.h = " + std::to_string(OpenMesh::dot(m.normals[f], h)) +
+                  " below min_cos");
+  }
+  if (components(m, faces).size() != 1) return fail("faces are not edge-connected");
+  return project_and_relax(m, faces, h, -1, p.relax, chart, why);
+}
 
 MeshArrays MeshArrays::from(std::vector<Vec3> points, std::vector<std::array<int, 3>> faces) {
   MeshArrays m;
@@ -431,7 +475,7 @@ std::vector<FlatChart> flatten_charts(const MeshArrays& m, const std::vector<int
     while (!work.empty()) {
       std::vector<int> faces = std::move(work.back());
       work.pop_back();
-      Vec3 h = mean_normal(m, faces);
+      Vec3 h = chart_height_direction(m, faces);
       int seed = faces.front();
       for (int f : faces)
         if (OpenMesh::dot(m.normals[f], h) > OpenMesh::dot(m.normals[seed], h)) seed = f;
@@ -451,23 +495,12 @@ std::vector<FlatChart> flatten_charts(const MeshArrays& m, const std::vector<int
         auto comps = components(m, rest);
         for (auto it = comps.rbegin(); it != comps.rend(); ++it) work.push_back(std::move(*it));
       }
-      FlatChart c = project(m, piece, h, r);
-      const double min_area = 1e-9 * c.area_3d / piece.size();
-      if (!chart_is_injective(m, c, min_area)) {
-        auto halves = bisect(m, piece);
+      FlatChart c;
+      if (!project_and_relax(m, std::move(piece), h, r, p.relax, c, nullptr)) {
+        auto halves = bisect(m, c.faces);
         for (auto& half : halves)
           for (auto& comp : components(m, half)) work.push_back(std::move(comp));
         continue;
-      }
-      if (p.relax == ChartRelax::Lscm) {
-        FlatChart relaxed = c;
-        if (relax_lscm(m, relaxed)) {
-          // keep the relaxed layout only if it is injective and squeezes no face badly
-          bool ok = chart_is_injective(m, relaxed, min_area);
-          for (std::size_t i = 0; ok && i < relaxed.faces.size(); ++i)
-            ok = signed_area(relaxed.uv[i]) >= 0.05 * m.areas[relaxed.faces[i]];
-          if (ok) c = std::move(relaxed);
-        }
       }
       out.push_back(std::move(c));
     }

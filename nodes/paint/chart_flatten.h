@@ -10,6 +10,7 @@
 //! their surface area, so one texels-per-unit scale holds for all charts.
 //! \pre a triangle mesh; labels #F in [0, num_regions).  \throw InvalidInput otherwise.
 #include <array>
+#include <string>
 #include <vector>
 
 #include "nodes/geometry/types.h"
@@ -47,6 +48,18 @@ struct FlatChart {
 
 std::vector<FlatChart> flatten_charts(const MeshArrays& mesh, const std::vector<int>& labels,
                                       const ChartFlattenParams& p = {});
+
+//! Height direction h of a chart: the normalized area-weighted sum of its face normals, summed
+//! in the order of `faces` (or the largest face's normal when that sum nearly vanishes).
+Vec3 chart_height_direction(const MeshArrays& mesh, const std::vector<int>& faces);
+
+//! The chart flatten_charts makes of a region with exactly these faces when it keeps the
+//! region whole: projected along the area-weighted mean normal h and relaxed as `p.relax`
+//! says. False (with `why`) when flatten_charts would split the region: a degenerate face, a
+//! face with n.h < p.min_cos, faces not edge-connected, or a projection that is not
+//! injective. `faces` sorted ascending. `chart.region` is -1.
+bool flatten_whole_chart(const MeshArrays& mesh, const std::vector<int>& faces, const ChartFlattenParams& p,
+                         FlatChart& chart, std::string* why = nullptr);
 
 //! Injectivity of a chart layout: every triangle positively oriented with area above
 //! `min_area`, no two boundary edges crossing. `why` (optional) tells what failed.

@@ -1,6 +1,7 @@
 #include "nodes/paint/apply_atlas.h"
 #include "nodes/paint/atlas.h"
 #include "nodes/paint/atlas_metrics.h"
+#include "nodes/paint/merge_charts.h"
 #include "nodes/register.h"
 
 namespace patina {
@@ -26,6 +27,7 @@ void register_atlas_nodes(Registry& registry) {
   registry.add_node(make_atlas_spec());
   registry.add_node(make_apply_atlas_spec());
   registry.add_node(make_atlas_metrics_spec());
+  registry.add_node(make_merge_charts_spec());
 }
 
 }  // namespace patina
