@@ -189,10 +189,10 @@ TEST(CacheVerify, FindsAndRemovesADamagedEntry) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = run_patina("cache verify --cache-dir " + q(tmp / "cache"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  // 5 node entries and one export entry per declared output (paint.yaml declares 3)
-  EXPECT_NE(r.out.find("8 entries verified, 0 damaged"), std::string::npos) << r.out;
+  // 6 node entries and one export entry per declared output (paint.yaml declares 3)
+  EXPECT_NE(r.out.find("9 entries verified, 0 damaged"), std::string::npos) << r.out;
   const auto entries = patina::Cache(tmp / "cache").list();
-  ASSERT_EQ(entries.size(), 8u);
+  ASSERT_EQ(entries.size(), 9u);
   std::string bytes = read_text(entries[0].file);
   bytes[bytes.size() / 2] ^= 0x5a;  // one flipped byte in the middle
   std::ofstream(entries[0].file, std::ios::binary | std::ios::trunc) << bytes;
