@@ -135,44 +135,6 @@ FlatChart project(const MeshArrays& m, const std::vector<int>& faces, const Vec3
   return c;
 }
 
-// Splits a connected face set in two connected halves by a two-source BFS from two far faces.
-std::array<std::vector<int>, 2> bisect(const MeshArrays& m, const std::vector<int>& faces) {
-  auto centroid = [&](int f) {
-    const auto& t = m.faces[f];
-    return (m.points[t[0]] + m.points[t[1]] + m.points[t[2]]) / 3.0;
-  };
-  auto farthest = [&](const Vec3& from) {
-    int best = faces.front();
-    double bd = -1;
-    for (int f : faces) {
-      double d = (centroid(f) - from).sqrnorm();
-      if (d > bd) bd = d, best = f;
-    }
-    return best;
-  };
-  int s0 = farthest(centroid(faces.front()));
-  int s1 = farthest(centroid(s0));
-  std::vector<int> owner(faces.size(), -1);
-  auto index = [&](int f) { return int(std::lower_bound(faces.begin(), faces.end(), f) - faces.begin()); };
-  std::vector<int> queue = {s0, s1};
-  owner[index(s0)] = 0;
-  owner[index(s1)] = 1;
-  for (std::size_t q = 0; q < queue.size(); ++q) {
-    int f = queue[q];
-    int o = owner[index(f)];
-    for (int g : m.adjacent[f]) {
-      if (g < 0 || !contains(faces, g)) continue;
-      int gi = index(g);
-      if (owner[gi] < 0) {
-        owner[gi] = o;
-        queue.push_back(g);
-      }
-    }
-  }
-  std::array<std::vector<int>, 2> out;
-  for (std::size_t i = 0; i < faces.size(); ++i) out[owner[i] == 1 ? 1 : 0].push_back(faces[i]);
-  return out;
-}
 
 // LSCM (Levy et al. 2002) with two pinned vertices taken from the projection; true if solved.
 bool relax_lscm(const MeshArrays& m, FlatChart& c) {
@@ -295,6 +257,44 @@ bool project_and_relax(const MeshArrays& m, std::vector<int> faces, const Vec3& 
 }
 
 }  // namespace
+
+std::array<std::vector<int>, 2> bisect_faces(const MeshArrays& m, const std::vector<int>& faces) {
+  auto centroid = [&](int f) {
+    const auto& t = m.faces[f];
+    return (m.points[t[0]] + m.points[t[1]] + m.points[t[2]]) / 3.0;
+  };
+  auto farthest = [&](const Vec3& from) {
+    int best = faces.front();
+    double bd = -1;
+    for (int f : faces) {
+      double d = (centroid(f) - from).sqrnorm();
+      if (d > bd) bd = d, best = f;
+    }
+    return best;
+  };
+  int s0 = farthest(centroid(faces.front()));
+  int s1 = farthest(centroid(s0));
+  std::vector<int> owner(faces.size(), -1);
+  auto index = [&](int f) { return int(std::lower_bound(faces.begin(), faces.end(), f) - faces.begin()); };
+  std::vector<int> queue = {s0, s1};
+  owner[index(s0)] = 0;
+  owner[index(s1)] = 1;
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    int f = queue[q];
+    int o = owner[index(f)];
+    for (int g : m.adjacent[f]) {
+      if (g < 0 || !contains(faces, g)) continue;
+      int gi = index(g);
+      if (owner[gi] < 0) {
+        owner[gi] = o;
+        queue.push_back(g);
+      }
+    }
+  }
+  std::array<std::vector<int>, 2> out;
+  for (std::size_t i = 0; i < faces.size(); ++i) out[owner[i] == 1 ? 1 : 0].push_back(faces[i]);
+  return out;
+}
 
 bool flatten_whole_chart(const MeshArrays& m, const std::vector<int>& faces, const ChartFlattenParams& p,
                          FlatChart& chart, std::string* why) {
@@ -497,7 +497,7 @@ std::vector<FlatChart> flatten_charts(const MeshArrays& m, const std::vector<int
       }
       FlatChart c;
       if (!project_and_relax(m, std::move(piece), h, r, p.relax, c, nullptr)) {
-        auto halves = bisect(m, c.faces);
+        auto halves = bisect_faces(m, c.faces);
         for (auto& half : halves)
           for (auto& comp : components(m, half)) work.push_back(std::move(comp));
         continue;

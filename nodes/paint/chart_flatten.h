@@ -61,6 +61,11 @@ Vec3 chart_height_direction(const MeshArrays& mesh, const std::vector<int>& face
 bool flatten_whole_chart(const MeshArrays& mesh, const std::vector<int>& faces, const ChartFlattenParams& p,
                          FlatChart& chart, std::string* why = nullptr);
 
+//! Splits an edge-connected face set (sorted) in two edge-connected halves, grown at once by
+//! breadth-first search from two far-apart faces (how flatten_charts cuts a chart whose
+//! projection folds). Each half sorted; one is empty when all faces share one centroid.
+std::array<std::vector<int>, 2> bisect_faces(const MeshArrays& mesh, const std::vector<int>& faces);
+
 //! Injectivity of a chart layout: every triangle positively oriented with area above
 //! `min_area`, no two boundary edges crossing. `why` (optional) tells what failed.
 bool chart_is_injective(const MeshArrays& mesh, const FlatChart& chart, double min_area,

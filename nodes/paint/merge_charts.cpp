@@ -1,6 +1,7 @@
 #include "nodes/paint/merge_charts.h"
 
 #include <algorithm>
+#include <map>
 #include <numeric>
 #include <queue>
 #include <set>
@@ -88,6 +89,24 @@ struct Candidate {
 
 enum class Verdict { Merge, Topology, HeightField, Stretch };
 
+struct Judged {
+  Verdict verdict = Verdict::Topology;
+  std::vector<int> faces;  // the union, kept when it merges
+};
+
+Judged judge(const MeshArrays& m, std::vector<int> u, const ChartFlattenParams& fp, double max_stretch) {
+  Judged j;
+  if (!is_disk(m, u)) return j;
+  FlatChart chart;
+  j.verdict = Verdict::HeightField;
+  if (!flatten_whole_chart(m, u, fp, chart)) return j;
+  j.verdict = Verdict::Stretch;
+  if (!(linf_stretch(m, chart) <= max_stretch)) return j;
+  j.verdict = Verdict::Merge;
+  j.faces = std::move(u);
+  return j;
+}
+
 }  // namespace
 
 Partition merge_charts(const TriMesh& mesh, const Partition& partition, const Constraints* constraints,
@@ -112,18 +131,44 @@ Partition merge_charts(const TriMesh& mesh, const Partition& partition, const Co
   fp.relax = p.relax;
   fp.threads = p.threads;
   // start from the charts the atlas would make of the partition: regions it would split are
-  // split as it splits them, again until each region flattens to one chart (each round that
-  // splits adds regions, so this ends)
+  // split as it splits them, and charts over the stretch bound are bisected, again until
+  // each region flattens to one chart within the bound (each round that splits adds
+  // regions, so this ends; a single face flattens with stretch 1)
+  MergeChartsStats st;
   std::vector<int> labels = partition.labels;
   int nr = compact_labels(labels);  // drops empty regions
+  // the faces of flatten_charts' charts do not depend on the relaxation (it only changes
+  // layouts), so the splitting rounds project only, and one relaxed round measures stretch
+  ChartFlattenParams split_only = fp;
+  split_only.relax = ChartRelax::None;
   for (;;) {
-    const std::vector<FlatChart> start = flatten_charts(m, labels, fp);
-    if (int(start.size()) == nr) break;
-    nr = 0;
-    for (const auto& c : start) {
-      for (int f : c.faces) labels[f] = nr;
-      ++nr;
+    for (;;) {
+      const std::vector<FlatChart> pieces = flatten_charts(m, labels, split_only);
+      if (int(pieces.size()) == nr) break;
+      nr = 0;
+      for (const auto& c : pieces) {
+        for (int f : c.faces) labels[f] = nr;
+        ++nr;
+      }
     }
+    const std::vector<FlatChart> start = flatten_charts(m, labels, fp);
+    if (int(start.size()) != nr)
+      throw Error(where + ": the relaxed flattening split a region the projection kept whole");
+    bool changed = false;
+    std::vector<double> stretch(start.size());
+    tbb::task_arena(p.threads > 0 ? p.threads : tbb::task_arena::automatic).execute([&] {
+      tbb::parallel_for(std::size_t(0), start.size(), [&](std::size_t c) { stretch[c] = linf_stretch(m, start[c]); });
+    });
+    for (std::size_t c = 0; c < start.size(); ++c) {
+      if (start[c].faces.size() < 2 || !(stretch[c] > p.max_stretch)) continue;
+      const auto halves = bisect_faces(m, start[c].faces);
+      if (halves[0].empty() || halves[1].empty()) continue;
+      for (int f : halves[1]) labels[f] = nr;
+      ++nr;
+      ++st.split_for_stretch;
+      changed = true;
+    }
+    if (!changed) break;
   }
   std::vector<std::vector<int>> faces(nr);
   for (int f = 0; f < nf; ++f) faces[labels[f]].push_back(f);
@@ -147,7 +192,6 @@ Partition merge_charts(const TriMesh& mesh, const Partition& partition, const Co
     const double c = spread(m, merged(faces[a], faces[b]));
     if (c <= 1 - p.min_cos) out.push_back({c, a, b, version[a], version[b]});  // else (b) fails for good
   };
-  MergeChartsStats st;
   st.regions_in = partition.num_regions;
   st.charts_in = nr;
   tbb::task_arena arena(p.threads > 0 ? p.threads : tbb::task_arena::automatic);
@@ -162,24 +206,48 @@ Partition merge_charts(const TriMesh& mesh, const Partition& partition, const Co
       for (auto& v : found)
         for (auto& c : v) queue.push(c);
     }
+    // Verdicts depend only on the two regions' faces, i.e. on (a, b, version_a, version_b):
+    // the next few live candidates are judged in parallel ahead of time and cached, and the
+    // queue is still consumed one candidate at a time, so the merges are those of the serial
+    // greedy whatever the thread count.
+    std::map<std::array<int, 4>, Judged> judged;
+    const std::size_t ahead = std::size_t(std::max(2, 2 * tbb::this_task_arena::max_concurrency()));
+    auto live = [&](const Candidate& c) {
+      return alive[c.a] && alive[c.b] && version[c.a] == c.version_a && version[c.b] == c.version_b;
+    };
+    auto key = [](const Candidate& c) { return std::array<int, 4>{c.a, c.b, c.version_a, c.version_b}; };
     while (!queue.empty()) {
       const Candidate c = queue.top();
       queue.pop();
-      if (!alive[c.a] || !alive[c.b] || version[c.a] != c.version_a || version[c.b] != c.version_b) continue;
-      std::vector<int> u = merged(faces[c.a], faces[c.b]);
-      if (!is_disk(m, u)) {
-        ++st.rejected_topology;
-        continue;
+      if (!live(c)) continue;
+      if (!judged.count(key(c))) {
+        std::vector<Candidate> batch = {c};
+        std::vector<Candidate> held;
+        while (batch.size() < ahead && !queue.empty()) {
+          const Candidate d = queue.top();
+          queue.pop();
+          if (!live(d)) continue;
+          held.push_back(d);
+          if (!judged.count(key(d))) batch.push_back(d);
+        }
+        for (const auto& d : held) queue.push(d);
+        std::vector<Judged> out(batch.size());
+        tbb::parallel_for(std::size_t(0), batch.size(), [&](std::size_t i) {
+          out[i] = judge(m, merged(faces[batch[i].a], faces[batch[i].b]), fp, p.max_stretch);
+        });
+        for (std::size_t i = 0; i < batch.size(); ++i) judged[key(batch[i])] = std::move(out[i]);
       }
-      FlatChart chart;
-      if (!flatten_whole_chart(m, u, fp, chart)) {
-        ++st.rejected_height_field;
-        continue;
-      }
-      if (!(linf_stretch(m, chart) <= p.max_stretch)) {
-        ++st.rejected_stretch;
-        continue;
-      }
+      auto it = judged.find(key(c));
+      Judged j = std::move(it->second);
+      judged.erase(it);
+      if (j.verdict == Verdict::Topology) ++st.rejected_topology;
+      if (j.verdict == Verdict::HeightField) ++st.rejected_height_field;
+      if (j.verdict == Verdict::Stretch) ++st.rejected_stretch;
+      if (j.verdict != Verdict::Merge) continue;
+      std::vector<int> u = std::move(j.faces);
+      for (auto e = judged.begin(); e != judged.end();)  // cached verdicts on c.a or c.b go stale
+        e = (e->first[0] == c.a || e->first[1] == c.a || e->first[0] == c.b || e->first[1] == c.b) ? judged.erase(e)
+                                                                                                   : std::next(e);
       ++st.merges;
       const int s = c.a, o = c.b;  // the smaller id survives
       faces[s] = std::move(u);
@@ -249,7 +317,8 @@ NodeSpec make_merge_charts_spec() {
     MergeChartsStats st;
     auto part = share_value(merge_charts(in.get<TriMesh>("mesh"), in.get<Partition>("partition"),
                                          in.get_opt<Constraints>("constraints"), p, &st));
-    ctx.log(std::to_string(st.regions_in) + " regions, " + std::to_string(st.charts_in) + " charts as flattened -> " +
+    ctx.log(std::to_string(st.regions_in) + " regions, " + std::to_string(st.charts_in) + " charts as flattened (" +
+            std::to_string(st.split_for_stretch) + " bisections for stretch) -> " +
             std::to_string(st.regions_out) + " charts (" +
             std::to_string(st.merges) + " merges; refused: " + std::to_string(st.rejected_topology) + " not a disk, " +
             std::to_string(st.rejected_height_field) + " not a height field, " +

@@ -14,7 +14,8 @@
 //! with the smaller region ids. Two regions sharing a constraint edge are never merged (the
 //! constraints still cut). The merging starts from the charts flatten_charts makes of the
 //! input partition (with min_cos and relax), so a region the atlas would split is split
-//! first; starting charts that break (a) or (c) are kept, unmerged.
+//! first, and a starting chart over max_stretch is bisected (bisect_faces) until it is
+//! within; starting charts that are not disks are kept, unmerged.
 //! Output labels are renumbered by lowest face index; the region table is recomputed.
 //! \pre a triangle mesh and a partition of its faces. \throw InvalidInput otherwise.
 #include "framework/node.h"
@@ -34,7 +35,8 @@ struct MergeChartsParams {
 
 struct MergeChartsStats {
   int regions_in = 0;  //!< regions of the input partition
-  int charts_in = 0;   //!< charts the atlas would make of them (the starting regions)
+  int charts_in = 0;   //!< charts the atlas would make of them, within the stretch bound (the starting regions)
+  int split_for_stretch = 0;  //!< bisections of starting charts over the stretch bound
   int regions_out = 0;
   int merges = 0;
   int rejected_topology = 0, rejected_height_field = 0, rejected_stretch = 0;
