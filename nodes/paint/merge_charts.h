@@ -15,7 +15,8 @@
 //! constraints still cut). The merging starts from the charts flatten_charts makes of the
 //! input partition (with min_cos and relax), so a region the atlas would split is split
 //! first, and a starting chart over max_stretch is bisected (bisect_faces) until it is
-//! within; starting charts that are not disks are kept, unmerged.
+//! within. Only unions that pass (a)-(c) are made, so a starting chart that is not a disk
+//! stays as it is unless a merge makes it one (an annulus with the region filling its hole).
 //! Output labels are renumbered by lowest face index; the region table is recomputed.
 //! \pre a triangle mesh and a partition of its faces. \throw InvalidInput otherwise.
 #include "framework/node.h"

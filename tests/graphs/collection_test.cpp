@@ -198,7 +198,7 @@ TEST(CacheVerify, FindsAndRemovesADamagedEntry) {
   std::ofstream(entries[0].file, std::ios::binary | std::ios::trunc) << bytes;
   r = run_patina("cache verify --cache-dir " + q(tmp / "cache"));
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.out.find("7 entries verified, 1 damaged"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("8 entries verified, 1 damaged"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find(entries[0].file.string()), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(entries[0].file));
 }
