@@ -107,11 +107,7 @@ Judged judge(const MeshArrays& m, std::vector<int> u, const ChartFlattenParams& 
   return j;
 }
 
-}  // namespace
-
-Partition merge_charts(const TriMesh& mesh, const Partition& partition, const Constraints* constraints,
-                       const MergeChartsParams& p, MergeChartsStats* stats) {
-  const std::string where = "merge-charts" + (mesh.source_name.empty() ? "" : " (" + mesh.source_name + ")");
+void check_inputs(const std::string& where, const TriMesh& mesh, const Partition& partition) {
   const int nf = int(mesh.num_faces());
   if (nf == 0) throw InvalidInput(where + ": the mesh has no faces");
   if (int(partition.labels.size()) != nf)
@@ -123,19 +119,14 @@ Partition merge_charts(const TriMesh& mesh, const Partition& partition, const Co
       throw InvalidInput(where + ": face " + std::to_string(f) + " has region " + std::to_string(l) + ", outside [0, " +
                          std::to_string(partition.num_regions) + "); every face needs a region of the partition");
   }
-  merge_charts_params().check(p);
-  const MeshArrays m = MeshArrays::from(mesh);
-  const FaceAdjacency adj = face_adjacency(mesh.mesh, constraints);  // checks the constraint edges
-  ChartFlattenParams fp;
-  fp.min_cos = p.min_cos;
-  fp.relax = p.relax;
-  fp.threads = p.threads;
-  // start from the charts the atlas would make of the partition: regions it would split are
-  // split as it splits them, and charts over the stretch bound are bisected, again until
-  // each region flattens to one chart within the bound (each round that splits adds
-  // regions, so this ends; a single face flattens with stretch 1)
-  MergeChartsStats st;
-  std::vector<int> labels = partition.labels;
+}
+
+// Start from the charts the atlas would make of the partition: regions it would split are
+// split as it splits them, and charts over the stretch bound are bisected, again until each
+// region flattens to one chart within the bound (each round that splits adds regions, so this
+// ends; a single face flattens with stretch 1). Relabels `labels`; returns the region count.
+int starting_charts(const MeshArrays& m, const ChartFlattenParams& fp, const MergeChartsParams& p,
+                    const std::string& where, std::vector<int>& labels, MergeChartsStats& st) {
   int nr = compact_labels(labels);  // drops empty regions
   // the faces of flatten_charts' charts do not depend on the relaxation (it only changes
   // layouts), so the splitting rounds project only, and one relaxed round measures stretch
@@ -170,9 +161,26 @@ Partition merge_charts(const TriMesh& mesh, const Partition& partition, const Co
     }
     if (!changed) break;
   }
-  std::vector<std::vector<int>> faces(nr);
+  return nr;
+}
+
+// The regions' faces and their neighbours across edges, split into those a merge may join
+// and those a constraint edge separates.
+struct RegionGraph {
+  std::vector<std::vector<int>> faces;
+  std::vector<std::set<int>> nbrs, forbidden;
+};
+
+RegionGraph region_graph(const FaceAdjacency& adj, const std::vector<int>& labels, int nr) {
+  const int nf = int(labels.size());
+  RegionGraph rg;
+  auto& faces = rg.faces;
+  auto& nbrs = rg.nbrs;
+  auto& forbidden = rg.forbidden;
+  faces.resize(nr);
   for (int f = 0; f < nf; ++f) faces[labels[f]].push_back(f);
-  std::vector<std::set<int>> nbrs(nr), forbidden(nr);
+  nbrs.resize(nr);
+  forbidden.resize(nr);
   for (int f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k) {
       const int g = adj.nbr[3 * f + k];
@@ -184,6 +192,16 @@ Partition merge_charts(const TriMesh& mesh, const Partition& partition, const Co
   for (int r = 0; r < nr; ++r)
     for (int q : forbidden[r]) nbrs[r].erase(q);
 
+  return rg;
+}
+
+// The greedy merging: cheapest candidate first, each judged on the merged faces (disk, height
+// field, stretch); merges the regions of `rg` in place.
+void merge_greedily(const MeshArrays& m, const ChartFlattenParams& fp, const MergeChartsParams& p, int nr,
+                    RegionGraph& rg, MergeChartsStats& st) {
+  auto& faces = rg.faces;
+  auto& nbrs = rg.nbrs;
+  auto& forbidden = rg.forbidden;
   std::vector<int> version(nr, 0);
   std::vector<char> alive(nr, 1);
   std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue;
@@ -192,8 +210,6 @@ Partition merge_charts(const TriMesh& mesh, const Partition& partition, const Co
     const double c = spread(m, merged(faces[a], faces[b]));
     if (c <= 1 - p.min_cos) out.push_back({c, a, b, version[a], version[b]});  // else (b) fails for good
   };
-  st.regions_in = partition.num_regions;
-  st.charts_in = nr;
   tbb::task_arena arena(p.threads > 0 ? p.threads : tbb::task_arena::automatic);
   arena.execute([&] {
     {
@@ -276,10 +292,34 @@ Partition merge_charts(const TriMesh& mesh, const Partition& partition, const Co
     }
   });
 
+}
+
+}  // namespace
+
+Partition merge_charts(const TriMesh& mesh, const Partition& partition, const Constraints* constraints,
+                       const MergeChartsParams& p, MergeChartsStats* stats) {
+  const std::string where = "merge-charts" + (mesh.source_name.empty() ? "" : " (" + mesh.source_name + ")");
+  check_inputs(where, mesh, partition);
+  const int nf = int(mesh.num_faces());
+  merge_charts_params().check(p);
+  const MeshArrays m = MeshArrays::from(mesh);
+  const FaceAdjacency adj = face_adjacency(mesh.mesh, constraints);  // checks the constraint edges
+  ChartFlattenParams fp;
+  fp.min_cos = p.min_cos;
+  fp.relax = p.relax;
+  fp.threads = p.threads;
+  MergeChartsStats st;
+  std::vector<int> labels = partition.labels;
+  const int nr = starting_charts(m, fp, p, where, labels, st);
+  RegionGraph rg = region_graph(adj, labels, nr);
+  st.regions_in = partition.num_regions;
+  st.charts_in = nr;
+  merge_greedily(m, fp, p, nr, rg, st);
+
   Partition out;
   out.labels.assign(nf, -1);
   for (int r = 0; r < nr; ++r)
-    for (int f : faces[r]) out.labels[f] = r;
+    for (int f : rg.faces[r]) out.labels[f] = r;
   out.num_regions = compact_labels(out.labels);
   out.regions = region_table(face_geometry(mesh.mesh), out.labels, out.num_regions);
   st.regions_out = out.num_regions;
